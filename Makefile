@@ -1,0 +1,38 @@
+# Two commands for a newcomer: `make demo` flies the default scenario, `make test` runs everything.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: demo test lint typecheck pytest firmware-test firmware clean bench
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(VENV)/bin/tactile-hil run --speed 2
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check tactile_hil tests
+	$(VENV)/bin/ruff format --check tactile_hil tests
+
+typecheck: $(STAMP)
+	$(VENV)/bin/mypy
+
+pytest: $(STAMP)
+	$(VENV)/bin/pytest -q
+
+firmware-test:
+	if [ -f firmware/Makefile ]; then $(MAKE) -C firmware test all; fi
+
+test: lint typecheck firmware-test pytest
+
+bench: $(STAMP)
+	$(VENV)/bin/tactile-hil bench --json
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	if [ -f firmware/Makefile ]; then $(MAKE) -C firmware clean; fi
