@@ -237,3 +237,17 @@ class Telemetry:
     fault_mask: int  # bit i set: tactor i+1 reports a fault
     rx_frames: int  # valid frames received
     rx_errors: int  # frames dropped for CRC, length or framing errors
+
+
+@dataclass(frozen=True, slots=True)
+class TickRecord:
+    """Everything the logic side computed at one tick: what the recorder stores."""
+
+    t_s: float  # sim time of the state
+    wall_s: float  # daemon wall-clock time (time.time()) of the tick
+    state: AircraftState
+    flight: FlightData
+    envelope: EnvelopeStatus
+    flc_in: FlcInputs
+    flc_out: FlcOutput
+    frame: TactileFrame
