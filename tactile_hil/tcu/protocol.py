@@ -1,0 +1,354 @@
+"""Host ↔ TCU wire protocol v1 (docs/protocol.md), sans-IO: bytes in, messages out.
+
+Frame: ``0x00 | COBS(type u8 | seq u8 | body | crc u16 LE) | 0x00``. Messages are frozen
+dataclasses holding the wire fields in wire units (the field names say which); the
+functions at the end convert to and from the project's values (TactileFrame, Telemetry).
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass, field
+
+from tactile_hil.model import NUM_TACTORS, TactileFrame, TactorCommand, Telemetry
+from tactile_hil.tcu import cobs
+from tactile_hil.tcu.crc import crc16_ccitt_false
+
+PROTO_VERSION = 1
+MAX_FRAME = 128  # encoded bytes between two delimiters; a longer run is oversize
+
+T_HEARTBEAT = 0x01
+T_CMD_ALL = 0x10
+T_ARM = 0x20
+T_PARAMS = 0x30
+T_TELEM = 0x80
+
+# TELEM state bits
+STATE_ARMED = 0x01
+STATE_TRIPPED = 0x02
+STATE_DISPLAY_LOST = 0x04
+
+_CMD = struct.Struct("<B" + "HBB" * NUM_TACTORS)
+_ARM = struct.Struct("<BH")
+_PARAMS = struct.Struct("<BffHH")
+_TELEM = struct.Struct("<BBBHIH" + "H" * NUM_TACTORS + "B" * NUM_TACTORS + "HH")
+_HEADER = struct.Struct("<BB")
+_CRC = struct.Struct("<H")
+
+SPEED_UNIT_RAD_S = 0.1  # one TELEM speed count
+DRIVE_UNIT_V = 0.02  # one TELEM drive count
+RHYTHM_UNIT_MS = 10  # one on/off count
+FREQ_UNIT_HZ = 0.1  # one freq_dhz count
+
+
+def _zeros() -> tuple[int, ...]:
+    return (0,) * NUM_TACTORS
+
+
+@dataclass(frozen=True, slots=True)
+class Heartbeat:
+    """Feeds the TCU watchdog when there is no command to send."""
+
+    seq: int
+
+
+@dataclass(frozen=True, slots=True)
+class CmdAll:
+    """All 16 tactors; per-tactor tuples indexed by tactor number - 1."""
+
+    seq: int
+    freq_dhz: tuple[int, ...] = field(default_factory=_zeros)  # 0.1 Hz, 0 = off
+    on_10ms: tuple[int, ...] = field(default_factory=_zeros)  # 10 ms, 0 = off
+    off_10ms: tuple[int, ...] = field(default_factory=_zeros)  # 10 ms, 0 = continuous
+    flags: int = 0  # reserved, 0
+
+
+@dataclass(frozen=True, slots=True)
+class Arm:
+    """``arm`` True arms if ``token`` equals the TCU's trip_count; False always disarms."""
+
+    seq: int
+    arm: bool
+    token: int
+
+
+@dataclass(frozen=True, slots=True)
+class Params:
+    """Controller selection and gains; applies at once and survives disarm and trips."""
+
+    seq: int
+    controller: int  # 0 open loop, 1 eq 9, 2 eq 10, 3 improved
+    kp_per_s: float
+    ki_per_s2: float
+    telem_period_ms: int = 20
+    lost_warn_ms: int = 100  # 0 disables the "display lost" pattern
+
+
+@dataclass(frozen=True, slots=True)
+class Telem:
+    """TCU → host telemetry, wire units."""
+
+    seq: int
+    proto_version: int
+    ack_seq: int
+    state: int  # STATE_* bits
+    trip_count: int
+    device_ms: int
+    fault_mask: int
+    speed_drad_s: tuple[int, ...]  # 0.1 rad/s
+    drive_20mv: tuple[int, ...]  # 0.02 V
+    rx_frames: int
+    rx_errors: int
+
+
+Message = Heartbeat | CmdAll | Arm | Params | Telem
+
+_BODY_LEN = {
+    T_HEARTBEAT: 0,
+    T_CMD_ALL: _CMD.size,
+    T_ARM: _ARM.size,
+    T_PARAMS: _PARAMS.size,
+    T_TELEM: _TELEM.size,
+}
+
+
+def _body(msg: Message) -> tuple[int, bytes]:
+    if isinstance(msg, Heartbeat):
+        return T_HEARTBEAT, b""
+    if isinstance(msg, CmdAll):
+        per = [
+            v
+            for i in range(NUM_TACTORS)
+            for v in (msg.freq_dhz[i], msg.on_10ms[i], msg.off_10ms[i])
+        ]
+        return T_CMD_ALL, _CMD.pack(msg.flags, *per)
+    if isinstance(msg, Arm):
+        return T_ARM, _ARM.pack(1 if msg.arm else 0, msg.token)
+    if isinstance(msg, Params):
+        return T_PARAMS, _PARAMS.pack(
+            msg.controller, msg.kp_per_s, msg.ki_per_s2, msg.telem_period_ms, msg.lost_warn_ms
+        )
+    return T_TELEM, _TELEM.pack(
+        msg.proto_version,
+        msg.ack_seq,
+        msg.state,
+        msg.trip_count,
+        msg.device_ms,
+        msg.fault_mask,
+        *msg.speed_drad_s,
+        *msg.drive_20mv,
+        msg.rx_frames,
+        msg.rx_errors,
+    )
+
+
+def encode(msg: Message) -> bytes:
+    """The full wire frame of ``msg``, both 0x00 delimiters included.
+
+    Raises struct.error if a field does not fit its wire type (a programming error: the
+    converters below clamp every value they produce).
+    """
+    mtype, body = _body(msg)
+    payload = _HEADER.pack(mtype, msg.seq) + body
+    payload += _CRC.pack(crc16_ccitt_false(payload))
+    return b"\x00" + cobs.encode(payload) + b"\x00"
+
+
+def _parse(mtype: int, seq: int, body: bytes) -> Message:
+    """Message of a type whose body length has been checked."""
+    if mtype == T_HEARTBEAT:
+        return Heartbeat(seq)
+    if mtype == T_CMD_ALL:
+        v = _CMD.unpack(body)
+        return CmdAll(seq, tuple(v[1::3]), tuple(v[2::3]), tuple(v[3::3]), flags=v[0])
+    if mtype == T_ARM:
+        arm, token = _ARM.unpack(body)
+        return Arm(seq, arm == 1, token)
+    if mtype == T_PARAMS:
+        ctl, kp, ki, period, lost = _PARAMS.unpack(body)
+        return Params(seq, ctl, kp, ki, period, lost)
+    v = _TELEM.unpack(body)
+    n = NUM_TACTORS
+    return Telem(
+        seq=seq,
+        proto_version=v[0],
+        ack_seq=v[1],
+        state=v[2],
+        trip_count=v[3],
+        device_ms=v[4],
+        fault_mask=v[5],
+        speed_drad_s=tuple(v[6 : 6 + n]),
+        drive_20mv=tuple(v[6 + n : 6 + 2 * n]),
+        rx_frames=v[6 + 2 * n],
+        rx_errors=v[7 + 2 * n],
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class DecoderStats:
+    """Counters of a FrameDecoder; every dropped run is counted in exactly one of them."""
+
+    frames: int = 0  # valid frames delivered
+    crc_errors: int = 0
+    oversize: int = 0  # runs longer than MAX_FRAME encoded bytes
+    bad_length: int = 0  # payload under 4 bytes or body length wrong for its type
+    unknown_type: int = 0
+    resyncs: int = 0  # runs that were not valid COBS (garbage, lost bytes)
+    seq_gaps: int = 0  # valid frames whose seq jumped forward by more than 1
+    duplicates: int = 0  # valid frames dropped because seq repeated the previous one
+
+    @property
+    def errors(self) -> int:
+        """Runs dropped for framing, CRC, length or type (what TELEM calls rx_errors)."""
+        return self.crc_errors + self.oversize + self.bad_length + self.unknown_type + self.resyncs
+
+
+class FrameDecoder:
+    """Incremental frame decoder: feed any chunks of the byte stream, get whole messages.
+
+    Nothing on the line makes it raise or hold more than MAX_FRAME bytes: bad runs are
+    dropped and counted, and it resynchronises at every 0x00.
+    """
+
+    def __init__(self) -> None:
+        self._buf = bytearray()
+        self._skipping = False  # inside an oversize run: discard until the next 0x00
+        self._last_seq: int | None = None
+        self._c = {name: 0 for name in DecoderStats.__slots__}
+
+    @property
+    def stats(self) -> DecoderStats:
+        return DecoderStats(**self._c)
+
+    def reset(self) -> None:
+        """Forget buffered bytes and sequence state (new connection); counters persist."""
+        self._buf.clear()
+        self._skipping = False
+        self._last_seq = None
+
+    def feed(self, data: bytes | bytearray) -> list[Message]:
+        """Messages completed by ``data``, in order. Never raises."""
+        out: list[Message] = []
+        start = 0
+        n = len(data)
+        while start < n:
+            zero = data.find(0, start)
+            end = n if zero < 0 else zero
+            if not self._skipping:
+                self._buf += data[start:end]
+                if len(self._buf) > MAX_FRAME:
+                    self._c["oversize"] += 1
+                    self._buf.clear()
+                    self._skipping = True
+            if zero < 0:
+                break
+            if self._skipping:
+                self._skipping = False
+            elif self._buf:
+                msg = self._decode_run(self._buf)
+                self._buf.clear()
+                if msg is not None:
+                    out.append(msg)
+            start = zero + 1
+        return out
+
+    def _decode_run(self, run: bytearray) -> Message | None:
+        c = self._c
+        payload = cobs.decode(run)
+        if payload is None:
+            c["resyncs"] += 1
+            return None
+        if len(payload) < 4:
+            c["bad_length"] += 1
+            return None
+        if crc16_ccitt_false(payload[:-2]) != _CRC.unpack_from(payload, len(payload) - 2)[0]:
+            c["crc_errors"] += 1
+            return None
+        mtype, seq = payload[0], payload[1]
+        want = _BODY_LEN.get(mtype)
+        if want is None:
+            c["unknown_type"] += 1
+            return None
+        if len(payload) - 4 != want:
+            c["bad_length"] += 1
+            return None
+        last = self._last_seq
+        if last is not None:
+            step = (seq - last) & 0xFF
+            if step == 0:
+                c["duplicates"] += 1
+                return None
+            if step > 1:
+                c["seq_gaps"] += 1
+        self._last_seq = seq
+        c["frames"] += 1
+        return _parse(mtype, seq, payload[2:-2])
+
+
+# --- conversions to and from the project's values -------------------------------------
+
+
+def _clamp(value: int, hi: int) -> int:
+    return 0 if value < 0 else hi if value > hi else value
+
+
+def _rhythm_counts(ms: int) -> int:
+    """10 ms counts; a non-zero time never rounds to 0 (that would mean off or continuous)."""
+    if ms <= 0:
+        return 0
+    return _clamp(max(1, round(ms / RHYTHM_UNIT_MS)), 0xFF)
+
+
+def command_fields(cmd: TactorCommand) -> tuple[int, int, int]:
+    """(freq_dhz, on_10ms, off_10ms) of one tactor; an inactive command is all zeros."""
+    if not cmd.active or not math.isfinite(cmd.frequency_hz):
+        return 0, 0, 0
+    freq = _clamp(max(1, round(cmd.frequency_hz / FREQ_UNIT_HZ)), 0xFFFF)
+    return freq, _rhythm_counts(cmd.on_ms), _rhythm_counts(cmd.off_ms)
+
+
+def command_message(frame: TactileFrame, seq: int) -> CmdAll:
+    """The CMD_ALL message for ``frame`` with sequence number ``seq`` (taken mod 256)."""
+    fields = [command_fields(c) for c in frame.tactors]
+    return CmdAll(
+        seq & 0xFF,
+        tuple(f[0] for f in fields),
+        tuple(f[1] for f in fields),
+        tuple(f[2] for f in fields),
+    )
+
+
+def encode_command(frame: TactileFrame, seq: int) -> bytes:
+    """Wire bytes of the CMD_ALL for ``frame`` (docs/protocol.md §2)."""
+    return encode(command_message(frame, seq))
+
+
+def telemetry_from_message(msg: Telem) -> Telemetry:
+    """Telemetry in SI units: speeds in rad/s, drive in volts."""
+    return Telemetry(
+        device_ms=msg.device_ms,
+        ack_seq=msg.ack_seq,
+        armed=bool(msg.state & STATE_ARMED),
+        watchdog_tripped=bool(msg.state & STATE_TRIPPED),
+        trip_count=msg.trip_count,
+        speeds_rad_s=tuple(s * SPEED_UNIT_RAD_S for s in msg.speed_drad_s),
+        drive_v=tuple(d * DRIVE_UNIT_V for d in msg.drive_20mv),
+        fault_mask=msg.fault_mask,
+        rx_frames=msg.rx_frames,
+        rx_errors=msg.rx_errors,
+    )
+
+
+def speed_counts(speed_rad_s: float) -> int:
+    """TELEM speed field for a measured speed; magnitude, clamped to u16."""
+    if not math.isfinite(speed_rad_s):
+        return 0
+    return _clamp(round(abs(speed_rad_s) / SPEED_UNIT_RAD_S), 0xFFFF)
+
+
+def drive_counts(drive_v: float) -> int:
+    """TELEM drive field for a drive voltage, clamped to 0..250 (0..5 V)."""
+    if not math.isfinite(drive_v):
+        return 0
+    return _clamp(round(drive_v / DRIVE_UNIT_V), 250)
