@@ -43,7 +43,7 @@ def config_path(kind: str, name: str) -> Path:
     return CONFIG_ROOT / kind / f"{name}.yaml"
 
 
-def _key_path(loc: tuple[int | str, ...]) -> str:
+def key_path(loc: tuple[int | str, ...]) -> str:
     out = ""
     for part in loc:
         out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
@@ -78,4 +78,4 @@ def load_model(path: Path, model: type[M], overrides: dict[str, Any] | None = No
         reason = first["msg"]
         if first["type"] == "extra_forbidden":
             reason = "unknown key (check the spelling against config/example.yaml)"
-        raise ConfigError(str(path), _key_path(tuple(first["loc"])), reason) from exc
+        raise ConfigError(str(path), key_path(tuple(first["loc"])), reason) from exc

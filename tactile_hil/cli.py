@@ -1,0 +1,113 @@
+"""The ``tactile-hil`` command: the surface users and scripts rely on (DESIGN.md §6).
+
+Sub-commands are registered by the module that implements them; heavy imports (JSBSim,
+scikit-fuzzy, matplotlib) happen inside the command, so ``tactile-hil --help`` stays fast
+and a missing optional piece breaks only its own command.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+
+from tactile_hil.errors import ConfigError, TactileHilError
+
+# Exit status for a configuration error (the brief: "exits with status 2 and one message").
+EXIT_CONFIG = 2
+
+
+def _add_run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=str, default=None, help="YAML file of run settings")
+    p.add_argument("--source", choices=["jsbsim", "xplane", "jsbsim+xplane"], default=None)
+    p.add_argument("--aircraft", default=None, help="config/aircraft/NAME.yaml (default c172p)")
+    p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
+    p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
+    p.add_argument("--xplane-host", dest="xplane_host", default=None)
+    p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)
+    p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
+    p.add_argument("--record-dir", dest="record_dir", default=None)
+    p.add_argument("--live", choices=["auto", "on", "off"], default=None)
+    p.add_argument("--log-level", dest="log_level", default="info")
+
+
+def _settings_from(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    from pathlib import Path
+
+    from tactile_hil.settings import RunSettings, resolve_settings
+
+    cli = {name: getattr(args, name, None) for name in RunSettings.model_fields}
+    config = Path(args.config) if getattr(args, "config", None) else None
+    return resolve_settings(cli, config)
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from tactile_hil.daemon import run_foreground
+
+    return run_foreground(_settings_from(args), log_level=args.log_level)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from tactile_hil.bench import main as bench_main
+
+    return bench_main(json_output=args.json, only=args.only)
+
+
+def _cmd_explain(args: argparse.Namespace) -> int:
+    from tactile_hil.explain import main as explain_main
+
+    return explain_main(args)
+
+
+def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = sub.add_parser("run", help="fly in the foreground (default: JSBSim c172p + fake TCU)")
+    _add_run_options(p)
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("bench", help="print every benchmark figure")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--only", action="append", default=None, help="one group (repeatable)")
+    p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("explain", help="what every stage computes for given flight conditions")
+    from tactile_hil.explain import add_arguments
+
+    add_arguments(p)
+    p.set_defaults(func=_cmd_explain)
+
+    for register in _feature_parsers():
+        register(sub)
+
+
+def _feature_parsers() -> list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]]:
+    from tactile_hil import service_cli
+
+    return [service_cli.add_parsers]
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="tactile-hil",
+        description="Tactile flight-path and envelope display: hardware-in-the-loop bridge.",
+    )
+    sub = parser.add_subparsers(dest="command", required=True)
+    _register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        result: int = args.func(args)
+    except ConfigError as exc:
+        print(f"tactile-hil: configuration error: {exc}", file=sys.stderr)
+        return EXIT_CONFIG
+    except TactileHilError as exc:
+        print(f"tactile-hil: {exc}", file=sys.stderr)
+        return 1
+    return result
+
+
+if __name__ == "__main__":
+    sys.exit(main())

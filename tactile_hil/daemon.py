@@ -1,0 +1,181 @@
+"""The asyncio daemon: sim side, logic side and TCU side joined by latest-value slots.
+
+Only this module reads clocks (``loop.time()`` for freshness and pacing, ``time.time()``
+for the recording's wall stamps); everything it calls gets time as an argument.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import signal
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TextIO
+
+import structlog
+
+from tactile_hil.devices import TcuProcess, open_tcu
+from tactile_hil.logic.pipeline import Pipeline, build_pipeline
+from tactile_hil.model import AircraftState, Cue, TickRecord
+from tactile_hil.settings import RunSettings
+from tactile_hil.sim.sides import SimSide, build_sim_side
+from tactile_hil.slot import LatestSlot
+from tactile_hil.tcu.link import TcuLink
+
+log = structlog.get_logger("tactile_hil.daemon")
+
+# How long the logic side waits for a new state before it re-evaluates the old one, so
+# that a silent stream turns into the "no data" cue within sim_stale_s + this (< 0.5 s).
+LOGIC_IDLE_S = 0.05
+LIVE_PERIOD_S = 0.2
+ALERT_CUES = (Cue.ALERT_VERTICAL, Cue.ALERT_SIDE, Cue.ALERT_ENVELOPE)
+
+
+@dataclass(slots=True)
+class Summary:
+    """What a run did; printed at the end of ``tactile-hil run``."""
+
+    wall_s: float = 0.0
+    sim_s: float = 0.0
+    ticks: int = 0
+    frames_sent: int = 0
+    frames_acked: int = 0
+    no_data_ticks: int = 0
+    alerts: dict[str, int] = field(default_factory=lambda: {c.value: 0 for c in ALERT_CUES})
+    exit_reason: str = ""
+
+    def lines(self) -> list[str]:
+        alerts = ", ".join(f"{k}={v}" for k, v in self.alerts.items())
+        return [
+            f"run ended ({self.exit_reason}): {self.wall_s:.1f} s wall, {self.sim_s:.1f} s "
+            f"simulated, {self.ticks} ticks",
+            f"TCU frames sent {self.frames_sent}, acknowledged {self.frames_acked}",
+            f"limit alerts raised: {alerts}; ticks without data: {self.no_data_ticks}",
+        ]
+
+
+class Daemon:
+    """One run: owns the three sides and the stop signal."""
+
+    def __init__(self, settings: RunSettings, pipeline: Pipeline, sim: SimSide) -> None:
+        self.settings = settings
+        self.pipeline = pipeline
+        self.sim = sim
+        self.states: LatestSlot[AircraftState] = LatestSlot()
+        self.ticks: LatestSlot[TickRecord] = LatestSlot()
+        self.summary = Summary()
+        self._stop = asyncio.Event()
+        self._last_cue = Cue.OFF
+        self.link: TcuLink | None = None
+
+    def request_stop(self, reason: str) -> None:
+        if not self._stop.is_set():
+            self.summary.exit_reason = reason
+            self._stop.set()
+
+    async def _sim_side(self) -> None:
+        await self.sim.run(self.states.put)
+        self.request_stop("scenario finished")
+
+    async def _logic_side(self, link: TcuLink) -> None:
+        loop = asyncio.get_running_loop()
+        seen = 0
+        while True:
+            await self.states.wait_newer(seen, LOGIC_IDLE_S)
+            seen = self.states.version
+            state = self.states.value
+            now = loop.time()
+            rec = self.pipeline.step(state, now, time.time())
+            link.submit(rec.frame)
+            self._count(rec)
+            self.ticks.put(rec)
+
+    def _count(self, rec: TickRecord) -> None:
+        s = self.summary
+        s.ticks += 1
+        s.sim_s = max(s.sim_s, rec.t_s)
+        cue = rec.frame.cue
+        if cue is Cue.NO_DATA:
+            s.no_data_ticks += 1
+        if cue in ALERT_CUES and cue is not self._last_cue:
+            s.alerts[cue.value] += 1
+        self._last_cue = cue
+
+    async def _live_view(self, out: TextIO, link: TcuLink) -> None:
+        from tactile_hil.liveview import render
+
+        drawn = 0
+        seen = 0
+        while True:
+            await asyncio.sleep(LIVE_PERIOD_S)
+            if not await self.ticks.wait_newer(seen, LIVE_PERIOD_S):
+                continue
+            seen = self.ticks.version
+            rec = self.ticks.value
+            assert rec is not None
+            lines = render(rec, link.state.value, self.sim.rate())
+            # Move up over the previous drawing and overwrite it in place.
+            out.write((f"\x1b[{drawn}F" if drawn else "") + "".join(f"\x1b[2K{x}\n" for x in lines))
+            out.flush()
+            drawn = len(lines)
+
+    async def run(self, link: TcuLink, live: TextIO | None) -> Summary:
+        loop = asyncio.get_running_loop()
+        started = loop.time()
+        self.link = link
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            loop.add_signal_handler(sig, self.request_stop, signal.Signals(sig).name)
+        try:
+            async with asyncio.TaskGroup() as tg:
+                link_task = tg.create_task(link.run(), name="tcu-side")
+                workers = [
+                    tg.create_task(self._sim_side(), name="sim-side"),
+                    tg.create_task(self._logic_side(link), name="logic-side"),
+                ]
+                if live is not None:
+                    workers.append(tg.create_task(self._live_view(live, link), name="live"))
+                stop = tg.create_task(self._stop.wait(), name="stop")
+                await asyncio.wait([stop, link_task], return_when=asyncio.FIRST_COMPLETED)
+                for task in workers:
+                    task.cancel()
+                # Motors off before anything closes (the brief: SIGINT/SIGTERM -> all-off).
+                await link.close()
+                link_task.cancel()
+        finally:
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                loop.remove_signal_handler(sig)
+        self.summary.wall_s = loop.time() - started
+        self.summary.frames_sent = link.stats.frames_sent
+        self.summary.frames_acked = link.stats.frames_acked
+        return self.summary
+
+
+async def run_daemon(settings: RunSettings, live: TextIO | None) -> Summary:
+    """Build everything (config errors surface before anything starts), then fly."""
+    pipeline = build_pipeline(settings)
+    sim = build_sim_side(settings)
+    tcu: TcuProcess = await open_tcu(settings.tcu)
+    try:
+        link = TcuLink(tcu.url, command_rate_hz=settings.command_rate_hz)
+        daemon = Daemon(settings, pipeline, sim)
+        return await daemon.run(link, live)
+    finally:
+        await tcu.stop()
+
+
+def run_foreground(settings: RunSettings, *, log_level: str = "info") -> int:
+    """``tactile-hil run``: fly until the scenario ends or a signal arrives; exit 0."""
+    from tactile_hil.logs import configure_logging
+
+    live_on = settings.live == "on" or (settings.live == "auto" and sys.stdout.isatty())
+    # The live view owns the terminal: keep routine log lines out of its way.
+    configure_logging(level="warning" if live_on and log_level == "info" else log_level)
+    summary = asyncio.run(run_daemon(settings, sys.stdout if live_on else None))
+    for line in summary.lines():
+        print(line)
+    return 0
+
+
+__all__ = ["Daemon", "Summary", "run_daemon", "run_foreground", "Path"]

@@ -1,0 +1,77 @@
+"""Where the TCU is: a fake TCU process on a pty, the firmware under QEMU, or a URL.
+
+The fake TCU is a separate process speaking the real wire protocol, so the daemon's
+serial path is the same one a real board uses.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import structlog
+
+from tactile_hil.errors import TransportUnavailable
+
+log = structlog.get_logger("tactile_hil.devices")
+
+# The fake TCU prints its pty path within a second; JSBSim and numpy imports dominate.
+START_TIMEOUT_S = 20.0
+
+
+@dataclass(slots=True)
+class TcuProcess:
+    """A TCU the daemon reaches at ``url``, and the child process behind it if any."""
+
+    url: str
+    proc: asyncio.subprocess.Process | None = None
+
+    async def stop(self) -> None:
+        if self.proc is None or self.proc.returncode is not None:
+            return
+        self.proc.terminate()
+        try:
+            await asyncio.wait_for(self.proc.wait(), 5.0)
+        except TimeoutError:
+            self.proc.kill()
+            await self.proc.wait()
+
+
+async def start_fake_tcu(extra_args: list[str] | None = None) -> TcuProcess:
+    """Start ``python -m tactile_hil.fake_tcu --pty`` and wait for its ``PTY <path>`` line."""
+    args = [sys.executable, "-m", "tactile_hil.fake_tcu", "--pty", *(extra_args or [])]
+    log_file = os.environ.get("TACTILE_HIL_FAKE_TCU_LOG")
+    if log_file:
+        args += ["--log", log_file]
+    proc = await asyncio.create_subprocess_exec(*args, stdout=asyncio.subprocess.PIPE)
+    assert proc.stdout is not None
+    try:
+        line = await asyncio.wait_for(proc.stdout.readline(), START_TIMEOUT_S)
+    except TimeoutError:
+        proc.kill()
+        await proc.wait()
+        raise TransportUnavailable("fake TCU did not report its pty in time") from None
+    text = line.decode(errors="replace").strip()
+    if not text.startswith("PTY "):
+        await proc.wait()
+        raise TransportUnavailable(f"fake TCU failed to start (said {text!r})")
+    path = text.removeprefix("PTY ")
+    log.info("fake_tcu_started", pid=proc.pid, pty=path)
+    return TcuProcess(url=path, proc=proc)
+
+
+async def open_tcu(spec: str) -> TcuProcess:
+    """``fake``: a fake TCU process on a pty; ``qemu``: the firmware in QEMU; else a URL."""
+    if spec == "fake":
+        return await start_fake_tcu()
+    if spec == "qemu":
+        from tactile_hil.firmware_runner import start_qemu_tcu
+
+        proc, url = await start_qemu_tcu()
+        return TcuProcess(url=url, proc=proc)
+    if "://" not in spec and not Path(spec).exists():
+        raise TransportUnavailable(f"TCU port {spec!r} does not exist")
+    return TcuProcess(url=spec)

@@ -1,0 +1,84 @@
+"""Run-time settings of the daemon: command line > environment > file > defaults.
+
+The file is YAML (``--config FILE``) with the keys of :class:`RunSettings`; the environment
+uses ``TACTILE_HIL_<KEY>`` in upper case (``TACTILE_HIL_SPEED=4``). Aircraft, scenario, FLC,
+layout and tactor model are named here and loaded from their own files under config/.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import Field, ValidationError
+
+from tactile_hil.config.loader import StrictModel, key_path, load_model
+from tactile_hil.errors import ConfigError
+
+Source = Literal["jsbsim", "xplane", "jsbsim+xplane"]
+
+
+class RunSettings(StrictModel):
+    """Everything ``tactile-hil run`` needs besides the per-kind config files."""
+
+    source: Source = "jsbsim"
+    aircraft: str = "c172p"
+    scenario: str = "paper"
+    # Simulated seconds per wall second (JSBSim source only; X-Plane runs at its own pace).
+    speed: float = Field(default=1.0, gt=0.0, le=1000.0)
+    xplane_host: str = "127.0.0.1"
+    xplane_port: int = Field(default=49000, ge=1, le=65535)
+    xplane_version: Literal["auto", "11", "12"] = "auto"
+    # "fake": start the fake TCU on a pty; "qemu": the firmware under QEMU; else a pyserial URL.
+    tcu: str = "fake"
+    # Logic ticks per simulated second (JSBSim itself runs at 120 Hz).
+    tick_rate_hz: float = Field(default=50.0, gt=0.0, le=500.0)
+    # CMD_ALL frames per wall second: 115200 baud carries at most 160 (docs/protocol.md).
+    command_rate_hz: float = Field(default=50.0, gt=0.0, le=150.0)
+    flc: str = "paper"
+    layout: str = "default"
+    tactor_model: str = "set-a"
+    # A stream silent for longer than this marks the sim stale and shows the "no data" cue.
+    sim_stale_s: float = Field(default=0.3, gt=0.0, le=5.0)
+    record_dir: Path | None = None  # None: $XDG_STATE_HOME/tactile-hil/runs or ./runs
+    live: Literal["auto", "on", "off"] = "auto"
+
+
+ENV_PREFIX = "TACTILE_HIL_"
+
+
+def _from_env(environ: Mapping[str, str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for name in RunSettings.model_fields:
+        value = environ.get(ENV_PREFIX + name.upper())
+        if value is not None:
+            out[name] = value
+    return out
+
+
+def resolve_settings(
+    cli: Mapping[str, Any],
+    config_file: Path | None = None,
+    environ: Mapping[str, str] | None = None,
+) -> RunSettings:
+    """Merge the sources by precedence; raises ConfigError naming the source and the key."""
+    file_values: dict[str, Any] = {}
+    if config_file is not None:
+        file_values = load_model(config_file, RunSettings).model_dump(exclude_unset=True)
+    env_values = _from_env(os.environ if environ is None else environ)
+    merged = {**file_values, **env_values, **{k: v for k, v in cli.items() if v is not None}}
+    try:
+        return RunSettings.model_validate(merged)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        key = key_path(tuple(first["loc"]))
+        origin = (
+            "command line"
+            if key in cli and cli[key] is not None
+            else f"environment {ENV_PREFIX}{key.upper()}"
+            if key in env_values
+            else str(config_file)
+        )
+        raise ConfigError(origin, key, first["msg"]) from exc

@@ -1,0 +1,80 @@
+"""The sim side of the daemon: where AircraftState comes from, paced on the event loop.
+
+- ``jsbsim``: JSBSim flies the scripted scenario, ``speed`` simulated seconds per wall
+  second, one state published per logic tick (``tick_rate_hz`` of simulated time).
+- ``xplane``: X-Plane flies; states arrive over UDP at X-Plane's pace.
+- ``jsbsim+xplane``: JSBSim flies with the human's controls read from X-Plane, and X-Plane
+  shows the JSBSim aircraft (VEHX), the paper's HIL set-up.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import Callable
+from typing import Protocol
+
+import structlog
+
+from tactile_hil.model import AircraftState
+from tactile_hil.settings import RunSettings
+
+log = structlog.get_logger("tactile_hil.sources")
+
+Publish = Callable[[AircraftState], None]
+
+# JSBSim steps are done in bursts between yields to the loop, at most this long (wall), so
+# the TCU side keeps its 50 Hz command rate even when the sim runs 20x real time.
+MAX_BURST_S = 0.005
+
+
+class SimSide(Protocol):
+    async def run(self, publish: Publish) -> None:
+        """Publish states until the flight ends (returns) or is cancelled."""
+
+    def rate(self) -> float:
+        """Simulated seconds per wall second achieved so far (1.0 for X-Plane)."""
+
+
+class JsbsimSide:
+    """Paces a JsbsimFlight against the loop clock at ``speed`` x real time."""
+
+    def __init__(self, settings: RunSettings) -> None:
+        from tactile_hil.config.aircraft import load_aircraft
+        from tactile_hil.sim.jsbsim_source import JsbsimFlight
+        from tactile_hil.sim.scenario import load_scenario
+
+        self.flight = JsbsimFlight(load_aircraft(settings.aircraft), load_scenario(settings.scenario))
+        self.speed = settings.speed
+        self.tick_s = 1.0 / settings.tick_rate_hz
+        self._rate = 0.0
+
+    def rate(self) -> float:
+        return self._rate
+
+    async def run(self, publish: Publish) -> None:
+        loop = asyncio.get_running_loop()
+        flight = self.flight
+        t0 = loop.time()
+        next_tick = 0.0
+        while not flight.done:
+            # Simulated time the wall clock allows; never run ahead of it.
+            allowed = (loop.time() - t0) * self.speed
+            burst_end = loop.time() + MAX_BURST_S
+            while flight.sim_time_s < min(allowed, next_tick) and loop.time() < burst_end:
+                flight.step()
+            if flight.sim_time_s >= next_tick:
+                publish(flight.state(loop.time()))
+                next_tick += self.tick_s
+            wall_of_next = t0 + min(next_tick, flight.sim_time_s + flight.dt_s) / self.speed
+            await asyncio.sleep(max(0.0, wall_of_next - loop.time()))
+            elapsed = loop.time() - t0
+            self._rate = flight.sim_time_s / elapsed if elapsed > 0 else 0.0
+
+
+def build_sim_side(settings: RunSettings) -> SimSide:
+    """The sim side named by ``settings.source``; raises ConfigError for a bad file."""
+    if settings.source == "jsbsim":
+        return JsbsimSide(settings)
+    from tactile_hil.sim.xplane.sides import build_xplane_side
+
+    return build_xplane_side(settings)
