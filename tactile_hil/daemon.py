@@ -11,7 +11,6 @@ import signal
 import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TextIO
 
 import structlog
@@ -86,6 +85,9 @@ class Daemon:
             await self.states.wait_newer(seen, LOGIC_IDLE_S)
             seen = self.states.version
             state = self.states.value
+            if state is None:
+                link.submit(self.pipeline.idle_frame(0.0))
+                continue
             now = loop.time()
             rec = self.pipeline.step(state, now, time.time())
             link.submit(rec.frame)
@@ -176,6 +178,3 @@ def run_foreground(settings: RunSettings, *, log_level: str = "info") -> int:
     for line in summary.lines():
         print(line)
     return 0
-
-
-__all__ = ["Daemon", "Summary", "run_daemon", "run_foreground", "Path"]

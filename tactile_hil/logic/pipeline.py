@@ -1,0 +1,98 @@
+"""The logic side: one chain of pure stages per tick (DESIGN.md §3).
+
+AircraftState -> FlightData -> EnvelopeStatus -> FlcInputs -> FlcOutput -> TactileFrame.
+Time is an argument. The only memory is the flight-data tracker's previous sample (turn
+rate and n_x need a derivative) and the FLC's counters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
+from tactile_hil.logic.envelope import evaluate_envelope
+from tactile_hil.logic.flc import CompiledFlc, load_flc
+from tactile_hil.logic.flightdata import FlightDataTracker
+from tactile_hil.logic.patterns import Layout, load_layout, make_frame, no_data_frame
+from tactile_hil.model import (
+    AircraftState,
+    EnvelopeStatus,
+    FlcInputs,
+    FlcOutput,
+    FlightData,
+    TactileFrame,
+    TickRecord,
+)
+from tactile_hil.settings import RunSettings
+from tactile_hil.tactor.limits import reachable_band_hz
+from tactile_hil.tactor.params import load_tactor_params
+
+# What the FLC is given when the flight data cannot be trusted: nothing is shown from it.
+NO_FLC_OUTPUT = FlcOutput(vertical=math.nan, side=math.nan, frequency_hz=math.nan, fallback=True)
+
+
+def flc_inputs(fd: FlightData, env: EnvelopeStatus) -> FlcInputs:
+    """The paper's six FLC inputs (section 4.2) from flight data and limit proximities."""
+    return FlcInputs(
+        gamma_deg=fd.gamma_deg,
+        turn_rate_dps=fd.turn_rate_dps,
+        envelope_prox=env.envelope_prox,
+        pitch_prox=env.pitch_prox,
+        bank_prox=env.bank_prox,
+        gamma_prox=env.gamma_prox,
+    )
+
+
+@dataclass(slots=True)
+class Pipeline:
+    aircraft: AircraftConfig
+    flc: CompiledFlc
+    layout: Layout
+    freq_band_hz: tuple[float, float]
+    tracker: FlightDataTracker
+
+    def step(self, state: AircraftState, now_s: float, wall_s: float) -> TickRecord:
+        """Run every stage on ``state`` as seen at daemon time ``now_s``."""
+        fd = self.tracker.update(state, now_s)
+        env, inputs, out, frame = self.evaluate(fd, state.t_s)
+        return TickRecord(
+            t_s=state.t_s,
+            wall_s=wall_s,
+            state=state,
+            flight=fd,
+            envelope=env,
+            flc_in=inputs,
+            flc_out=out,
+            frame=frame,
+        )
+
+    def evaluate(
+        self, fd: FlightData, t_s: float
+    ) -> tuple[EnvelopeStatus, FlcInputs, FlcOutput, TactileFrame]:
+        """Every stage after the flight data (``tactile-hil explain`` enters here)."""
+        env = evaluate_envelope(fd, self.aircraft)
+        inputs = flc_inputs(fd, env)
+        if not fd.valid:
+            # A stale or bad field: show the "no data" cue, never a frozen flight path.
+            return env, inputs, NO_FLC_OUTPUT, no_data_frame(t_s, self.layout)
+        out = self.flc.evaluate(inputs)
+        return env, inputs, out, make_frame(out, env, self.layout, t_s, self.freq_band_hz)
+
+    def idle_frame(self, t_s: float) -> TactileFrame:
+        """The frame to show before the first state arrives."""
+        return no_data_frame(t_s, self.layout)
+
+
+def build_pipeline(settings: RunSettings) -> Pipeline:
+    """Load and validate every file the logic needs; raises ConfigError before any start."""
+    aircraft = load_aircraft(settings.aircraft)
+    tactor = load_tactor_params(settings.tactor_model)
+    return Pipeline(
+        aircraft=aircraft,
+        flc=CompiledFlc(load_flc(settings.flc)),
+        layout=load_layout(settings.layout),
+        # Display pulses last 50 ms (paper section 4.2): only what the motor reaches in one.
+        freq_band_hz=reachable_band_hz(tactor, pulse_s=0.05),
+        tracker=FlightDataTracker(ttl_s=settings.sim_stale_s),
+    )

@@ -1,0 +1,20 @@
+"""Suite-wide hygiene: a test that leaves asyncio tasks running fails (STYLE.md §9)."""
+
+from __future__ import annotations
+
+import asyncio
+from collections.abc import AsyncIterator
+
+import pytest
+
+
+@pytest.fixture(autouse=True)
+async def _no_lingering_tasks() -> AsyncIterator[None]:
+    yield
+    current = asyncio.current_task()
+    # Give cancelled tasks one turn of the loop to finish unwinding.
+    await asyncio.sleep(0)
+    left = [t for t in asyncio.all_tasks() if t is not current and not t.done()]
+    for task in left:
+        task.cancel()
+    assert not left, f"test left tasks running: {[t.get_name() for t in left]}"
