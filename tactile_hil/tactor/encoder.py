@@ -1,0 +1,72 @@
+"""Optical encoder (QRE1113 + Schmitt trigger) and the firmware's period-based speed.
+
+``marks_per_rev`` reflective marks sit at θ = 2πk/n on the rotor. Each mark passing the sensor
+is an edge, time-stamped by a free-running 1 µs capture timer (stamps are whole µs). The
+firmware's speed, read at a control tick at time ``now``:
+
+* P = stamp(last edge) − stamp(edge before), age = now − stamp(last edge), both in µs;
+* ω = (2π/n) / max(P, age): if no edge arrived for longer than the last period, the motor is
+  slower than the last period says, and ω can be at most (2π/n)/age (the timeout bound);
+* ω = 0 with fewer than two edges, or when age > ``timeout_s`` (100 ms: the same silence
+  flags the tactor faulty in docs/protocol.md).
+
+Edges are located on the plant's substep grid by linear interpolation of θ (error ≪ 1 µs at
+20 kHz). Only forward rotation is modelled: the half-bridge drive never reverses the motor.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from tactile_hil.tactor.plant import TWO_PI, FloatArray
+
+DEFAULT_TIMEOUT_S = 0.1
+
+
+class Encoder:
+    """Edge capture for ``n`` motors with ``marks_per_rev`` (≥ 1) marks each."""
+
+    def __init__(self, n: int, marks_per_rev: int, timeout_s: float = DEFAULT_TIMEOUT_S) -> None:
+        if marks_per_rev < 1:
+            raise ValueError("an encoder needs at least one mark per revolution")
+        self.marks_per_rev = marks_per_rev
+        self.pitch_rad = TWO_PI / marks_per_rev
+        self.timeout_us = timeout_s * 1e6
+        self.last_edge_us = np.full(n, -np.inf)  # stamp of the newest edge
+        self.period_us = np.full(n, np.inf)  # stamp difference of the two newest edges
+        self.edge_count: npt.NDArray[np.int64] = np.zeros(n, dtype=np.int64)
+        self._back = np.array([[0.0], [1.0]])  # offsets of the two newest marks, in marks
+
+    def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
+        """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart)."""
+        k = np.floor(theta_grid[[0, -1]] * (1.0 / self.pitch_rad))
+        new = (k[1] - k[0]).astype(np.int64)
+        if not new.any():
+            return
+        n = theta_grid.shape[1]
+        # The newest mark passed and the one before it, located in one pass: row j of the
+        # grid is the first at or past the mark, the edge lies between rows j-1 and j.
+        marks = (k[1] - self._back) * self.pitch_rad
+        j = np.maximum((theta_grid[:, None, :] >= marks).argmax(axis=0), 1)
+        flat = theta_grid.ravel()
+        idx = j * n + np.arange(n)
+        hi = flat[idx]
+        lo = flat[idx - n]
+        span = hi - lo
+        span[span <= 0.0] = 1.0  # columns without an edge: any value, masked below
+        stamp_us = np.floor((start_s + (j - 1 + (marks - lo) / span) * step_s) * 1e6)
+        moved = new >= 1
+        prev = np.where(new >= 2, stamp_us[1], self.last_edge_us)
+        self.period_us = np.where(moved, stamp_us[0] - prev, self.period_us)
+        self.last_edge_us = np.where(moved, stamp_us[0], self.last_edge_us)
+        self.edge_count += new
+
+    def speed_rad_s(self, now_s: float) -> FloatArray:
+        """Speed as the firmware computes it at time ``now_s`` (see the module docstring)."""
+        age_us = np.floor(now_s * 1e6) - self.last_edge_us
+        interval_us = np.maximum(np.maximum(self.period_us, age_us), 1.0)
+        speed: FloatArray = np.where(
+            age_us > self.timeout_us, 0.0, self.pitch_rad / (interval_us * 1e-6)
+        )
+        return speed

@@ -1,0 +1,62 @@
+"""TactorBank: the API the fake TCU uses, on the real plant, encoder and controllers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tactile_hil.tactor.bank import TactorBank
+from tactile_hil.tactor.params import load_tactor_params
+
+PARAMS = load_tactor_params()
+
+
+def test_open_loop_settles_at_the_model_speed() -> None:
+    bank = TactorBank(PARAMS, n=2, marks_per_rev=0, controller="open-loop")
+    bank.advance(np.array([700.0, 0.0]), 0.4)
+    assert bank.drive_v[0] == pytest.approx(PARAMS.v_steady_v(700.0))
+    assert bank.drive_v[1] == 0.0
+    # Gravity ripple is ±5 rad/s around the steady speed.
+    assert bank.true_rad_s[0] == pytest.approx(700.0, abs=8.0)
+    assert bank.true_rad_s[1] == 0.0
+
+
+def test_arrays_are_read_only_and_shaped() -> None:
+    bank = TactorBank(PARAMS, n=16)
+    bank.advance(np.full(16, 500.0), 0.05)
+    for arr in (bank.measured_rad_s, bank.true_rad_s, bank.drive_v):
+        assert arr.shape == (16,)
+        with pytest.raises(ValueError):
+            arr[0] = 1.0
+    with pytest.raises(ValueError):
+        bank.advance(np.zeros(3), 0.01)
+
+
+def test_short_calls_add_up_to_one_long_call() -> None:
+    one = TactorBank(PARAMS, n=1, controller=2)
+    many = TactorBank(PARAMS, n=1, controller=2)
+    one.advance(np.array([700.0]), 0.05)
+    for _ in range(200):
+        many.advance(np.array([700.0]), 0.00025)
+    assert many.time_s == pytest.approx(one.time_s)
+    assert many.true_rad_s[0] == pytest.approx(one.true_rad_s[0])
+
+
+def test_set_controller_by_name_and_id() -> None:
+    bank = TactorBank(PARAMS, n=1)
+    bank.set_controller("eq10", 354.0, 31343.0)
+    assert bank.controller == 2
+    bank.set_controller(1, 100.0, 2500.0)
+    assert (bank.controller, bank.kp, bank.ki) == (1, 100.0, 2500.0)
+    with pytest.raises(ValueError):
+        bank.set_controller("pid", 1.0, 1.0)
+    with pytest.raises(ValueError):
+        bank.set_controller(7, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("controller", [0, 1, 2, 3])
+def test_every_controller_reaches_the_target_with_an_ideal_sensor(controller: int) -> None:
+    bank = TactorBank(PARAMS, n=1, marks_per_rev=0, controller=controller)
+    bank.advance(np.array([700.0]), 0.5)
+    assert bank.true_rad_s[0] == pytest.approx(700.0, rel=0.015)
+    assert 0.0 <= bank.drive_v[0] <= PARAMS.v_supply_v
