@@ -1,0 +1,5 @@
+import sys
+
+from tactile_hil.fake_tcu.cli import main
+
+sys.exit(main())

@@ -1,0 +1,144 @@
+"""The fake TCU's wires: a pty pair or a TCP listener, with unplug and replug.
+
+Writes never block: a pty or socket nobody reads fills up, and then telemetry is dropped
+(a UART with nobody listening loses its bytes too). A fake that blocked here would
+deadlock against a host that writes without reading (shared/reference/tcu-link.md §2.1).
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import os
+import tty
+
+from tactile_hil.fake_tcu.runner import DeviceRunner
+
+MAX_PENDING_BYTES = 4096
+
+
+class PtyWire:
+    """A pty pair: the host opens the slave path; we own the master (and hold the slave
+    open so the master never sees EIO when the host closes and reopens it)."""
+
+    def __init__(self, runner: DeviceRunner, link_path: str | None = None) -> None:
+        self._runner = runner
+        self._link_path = link_path
+        self._master: int | None = None
+        self._slave: int | None = None
+        self._pending = bytearray()
+        self.dropped_bytes = 0
+
+    def open(self) -> str:
+        """Create a pty pair; returns the slave path (and points ``link_path`` at it)."""
+        master, slave = os.openpty()
+        tty.setraw(slave)  # a default pty echoes and translates: not a UART
+        os.set_blocking(master, False)
+        self._master, self._slave = master, slave
+        path = os.ttyname(slave)
+        if self._link_path is not None:
+            tmp = f"{self._link_path}.tmp{os.getpid()}"
+            os.symlink(path, tmp)
+            os.replace(tmp, self._link_path)  # atomic: a host never sees it missing
+        loop = asyncio.get_running_loop()
+        loop.add_reader(master, self._readable)
+        self._runner.attach(self._write)
+        return path
+
+    def close(self) -> None:
+        """Unplug: the host's reads fail with EIO / "returned no data"."""
+        self._runner.attach(None)
+        loop = asyncio.get_running_loop()
+        if self._master is not None:
+            loop.remove_reader(self._master)
+            loop.remove_writer(self._master)
+            os.close(self._master)
+        if self._slave is not None:
+            os.close(self._slave)
+        self._master = self._slave = None
+        self._pending.clear()
+
+    def _readable(self) -> None:
+        assert self._master is not None
+        try:
+            data = os.read(self._master, 4096)
+        except (BlockingIOError, InterruptedError):
+            return
+        except OSError:
+            return  # EIO with no slave open: nothing to read
+        self._runner.receive(data)
+
+    def _write(self, data: bytes) -> None:
+        if len(self._pending) + len(data) > MAX_PENDING_BYTES:
+            self.dropped_bytes += len(data)
+            return
+        self._pending += data
+        self._flush()
+
+    def _flush(self) -> None:
+        if self._master is None:
+            return
+        loop = asyncio.get_running_loop()
+        try:
+            n = os.write(self._master, self._pending)
+        except (BlockingIOError, InterruptedError):
+            n = 0
+        except OSError:
+            self._pending.clear()
+            return
+        del self._pending[:n]
+        if self._pending:
+            loop.add_writer(self._master, self._flush)
+        else:
+            loop.remove_writer(self._master)
+
+
+class TcpWire:
+    """A TCP listener; one host at a time (a new connection replaces the old one)."""
+
+    def __init__(self, runner: DeviceRunner, host: str, port: int) -> None:
+        self._runner = runner
+        self._host = host
+        self._port = port
+        self._server: asyncio.Server | None = None
+        self._client: asyncio.StreamWriter | None = None
+
+    async def open(self) -> str:
+        """Listen; returns "host:port" (the real port when 0 was asked for)."""
+        self._server = await asyncio.start_server(self._serve, self._host, self._port)
+        host, port = self._server.sockets[0].getsockname()[:2]
+        self._port = port  # a replug listens on the same port
+        return f"{host}:{port}"
+
+    async def close(self) -> None:
+        self._runner.attach(None)
+        if self._client is not None:
+            self._client.transport.abort()
+            self._client = None
+        if self._server is not None:
+            self._server.close()
+            await self._server.wait_closed()
+            self._server = None
+
+    async def _serve(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        if self._client is not None:
+            self._client.transport.abort()
+        self._client = writer
+        transport = writer.transport
+
+        def send(data: bytes) -> None:
+            if transport.get_write_buffer_size() <= MAX_PENDING_BYTES:
+                transport.write(data)
+
+        self._runner.attach(send)
+        try:
+            while data := await reader.read(4096):
+                self._runner.receive(data)
+        except ConnectionError:
+            pass
+        finally:
+            if self._client is writer:
+                self._runner.attach(None)
+                self._client = None
+            with contextlib.suppress(ConnectionError):
+                transport.abort()

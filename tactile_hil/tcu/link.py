@@ -1,0 +1,313 @@
+"""The host's TCU link: connect, supervise, stream the newest frame, re-arm, shut down.
+
+One asyncio task (``run``) owns the port. The daemon calls ``submit`` with each new
+TactileFrame; the writer sends the newest one at ``command_rate_hz`` (a latest-value slot,
+never a queue). Decisions live in tactile_hil.tcu.supervision as pure functions of now_s.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import dataclasses
+import logging
+from dataclasses import dataclass, field
+
+from tactile_hil.errors import TransportUnavailable
+from tactile_hil.model import TactileFrame, Telemetry
+from tactile_hil.tcu import protocol as p
+from tactile_hil.tcu import supervision as sv
+from tactile_hil.tcu.supervision import LinkState
+from tactile_hil.tcu.transport import Connector, Port, serial_connector
+
+log = logging.getLogger(__name__)
+
+ARM_RETRY_S = 0.1  # a lost ARM is resent after this, once newer telemetry has arrived
+SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for the all-off frames to leave
+# The writer skips a period while the OS has not taken this much of what was written:
+# sending more would queue stale commands behind each other.
+MAX_PENDING_BYTES = 2 * 72
+
+
+@dataclass(frozen=True, slots=True)
+class LinkStats:
+    frames_sent: int = 0
+    commands_sent: int = 0
+    heartbeats_sent: int = 0
+    arms_sent: int = 0
+    params_sent: int = 0
+    skipped_periods: int = 0  # write backlog: nothing sent this period
+    withheld_periods: int = 0  # armed device, no fresh frame: nothing sent (§4 watchdog)
+    telemetry_received: int = 0
+    bad_version: int = 0  # TELEM with an unknown proto_version (never armed)
+    device_resets: int = 0
+    stale_events: int = 0
+    reconnects: int = 0
+    last_cmd_seq: int | None = None
+    ack_latency_s: float | None = None  # last CMD_ALL sent -> TELEM acknowledging it
+    decoder: p.DecoderStats = field(default_factory=p.DecoderStats)
+
+
+class TcuLink:
+    """Link to one TCU at a pyserial ``url`` (device, pty path or socket://host:port).
+
+    ``connector`` replaces the URL-based serial connector (XBee, in-process fake).
+    ``params`` (its seq is ignored) is sent whenever the link comes up or the device resets.
+    """
+
+    def __init__(
+        self,
+        url: str,
+        *,
+        command_rate_hz: float = 50.0,
+        stale_after_s: float = 0.2,
+        frame_max_age_s: float = 0.25,
+        reopen_after_s: float | None = 2.0,
+        backoff_min_s: float = 0.05,
+        backoff_max_s: float = 0.5,
+        baudrate: int = 115200,
+        arm: bool = True,
+        params: p.Params | None = None,
+        connector: Connector | None = None,
+    ) -> None:
+        self.url = url
+        self._period_s = 1.0 / command_rate_hz
+        self._stale_after_s = stale_after_s
+        self._frame_max_age_s = frame_max_age_s
+        self._reopen_after_s = reopen_after_s
+        self._backoff = (backoff_min_s, backoff_max_s)
+        self._connector = connector or serial_connector(url, baudrate)
+        self._want_armed = arm
+        self._params = params
+        self._decoder = p.FrameDecoder()
+        self._seq = 0
+        self._stats = LinkStats()
+        self._frame: TactileFrame | None = None
+        self._frame_s: float | None = None
+        self._port: Port | None = None
+        self._opened_s = 0.0
+        self._telem: p.Telem | None = None
+        self._telem_s: float | None = None  # when the last valid TELEM arrived (this port)
+        self._last_arm_s: float | None = None
+        self._params_due = False
+        self._disarm_due = False
+        self._was_up = False
+        self._cmd_sent_s: dict[int, float] = {}
+        self._telem_seen_on_port = False
+        self._closing = asyncio.Event()
+        self._wake: asyncio.Event | None = None  # set when the port is lost or close() is called
+        self._running = False
+        self._done = asyncio.Event()
+
+    # --- what the daemon reads -------------------------------------------------------
+
+    @property
+    def state(self) -> LinkState:
+        now = asyncio.get_running_loop().time()
+        return sv.link_state(self._port is not None, self._telem_s, now, self._stale_after_s)
+
+    @property
+    def latest_telemetry(self) -> Telemetry | None:
+        """The newest valid telemetry (kept across reconnects; see ``state`` for freshness)."""
+        return None if self._telem is None else p.telemetry_from_message(self._telem)
+
+    @property
+    def latest_message(self) -> p.Telem | None:
+        """The newest valid TELEM in wire units (display-lost bit, version, seq)."""
+        return self._telem
+
+    @property
+    def stats(self) -> LinkStats:
+        return dataclasses.replace(self._stats, decoder=self._decoder.stats)
+
+    # --- what the daemon calls -------------------------------------------------------
+
+    def submit(self, frame: TactileFrame) -> None:
+        """Make ``frame`` the one to send; replaces any frame not yet sent."""
+        self._frame = frame
+        self._frame_s = asyncio.get_running_loop().time()
+
+    def set_armed(self, armed: bool) -> None:
+        """Ask for the device armed (re-armed after trips) or disarmed."""
+        self._want_armed = armed
+        self._disarm_due = not armed
+
+    def set_params(self, params: p.Params) -> None:
+        self._params = params
+        self._params_due = True
+
+    async def run(self) -> None:
+        """Connect and serve until ``close``; reconnects on any loss with capped backoff.
+
+        Raises nothing on link loss (it reconnects); cancellation closes the port after
+        writing the all-off frames.
+        """
+        self._running = True
+        backoff: float | None = None
+        loop = asyncio.get_running_loop()
+        try:
+            while not self._closing.is_set():
+                try:
+                    port = await self._connector(self._on_data)
+                except TransportUnavailable as exc:
+                    log.debug("tcu: %s", exc)
+                else:
+                    if self._was_up:
+                        self._bump(reconnects=1)
+                    self._attach(port, loop.time())
+                    try:
+                        await self._serve(port)
+                    finally:
+                        self._detach(port)
+                    if self._telem_seen_on_port:
+                        backoff = None  # it worked: retry quickly after the next loss
+                if self._closing.is_set():
+                    break
+                backoff = sv.next_backoff_s(backoff, *self._backoff)
+                with contextlib.suppress(TimeoutError):
+                    await asyncio.wait_for(self._closing.wait(), backoff)
+        finally:
+            self._running = False
+            self._done.set()
+
+    async def close(self) -> None:
+        """Send all-off, then ARM disarm, and close the port; returns when ``run`` ended."""
+        self._closing.set()
+        if self._wake is not None:
+            self._wake.set()
+        if self._running:
+            await self._done.wait()
+
+    # --- internals -------------------------------------------------------------------
+
+    def _attach(self, port: Port, now_s: float) -> None:
+        self._port = port
+        self._opened_s = now_s
+        self._telem_s = None
+        self._telem_seen_on_port = False
+        self._last_arm_s = None
+        self._decoder.reset()
+        self._cmd_sent_s.clear()
+
+    def _detach(self, port: Port) -> None:
+        if not port.lost.done() and not self._closing.is_set():
+            # Cancelled or reopening: outputs off first, best effort.
+            self._send(port, p.command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
+            self._send(port, p.Arm(0, arm=False, token=0), "arms_sent")
+        port.close()
+        self._port = None
+        self._telem_s = None
+
+    async def _serve(self, port: Port) -> None:
+        loop = asyncio.get_running_loop()
+        next_s = loop.time()
+        state = LinkState.CONNECTING
+        wake = self._wake = asyncio.Event()
+        port.lost.add_done_callback(lambda _: wake.set())
+        if self._closing.is_set():
+            wake.set()
+        while not port.lost.done():
+            now = loop.time()
+            new_state = sv.link_state(True, self._telem_s, now, self._stale_after_s)
+            if state is LinkState.UP and new_state is LinkState.STALE:
+                self._bump(stale_events=1)
+                log.warning("tcu: link stale, no telemetry for %.0f ms", self._stale_after_s * 1e3)
+            state = new_state
+            if sv.reopen_due(self._telem_s, self._opened_s, now, self._reopen_after_s):
+                log.warning("tcu: no telemetry for %.1f s, reopening", self._reopen_after_s)
+                return
+            self._tick(port, now)
+            if self._closing.is_set():
+                await self._drain(port)
+                return
+            # Fixed rate without bursts: a late period is skipped, not made up.
+            next_s = max(next_s + self._period_s, now)
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(wake.wait(), next_s - loop.time())
+        log.warning("tcu: port lost: %s", port.lost.result())
+
+    async def _drain(self, port: Port) -> None:
+        self._send(port, p.command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
+        self._send(port, p.Arm(0, arm=False, token=0), "arms_sent")
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + SHUTDOWN_DRAIN_S
+        while port.pending_bytes() and not port.lost.done() and loop.time() < deadline:
+            await asyncio.sleep(0.005)
+        port.close()
+
+    def _tick(self, port: Port, now_s: float) -> None:
+        if port.pending_bytes() > MAX_PENDING_BYTES:
+            self._bump(skipped_periods=1)
+            return
+        up = self._telem_s is not None
+        if up and self._params_due and self._params is not None:
+            self._send(port, self._params, "params_sent")
+            self._params_due = False
+        fresh = sv.frame_fresh(self._frame_s, now_s, self._frame_max_age_s)
+        if self._disarm_due:
+            self._send(port, p.Arm(0, arm=False, token=0), "arms_sent")
+            self._disarm_due = False
+        elif sv.arm_due(
+            now_s=now_s,
+            want_armed=self._want_armed,
+            fresh=fresh,
+            telem=self._telem if up else None,
+            telem_rx_s=self._telem_s,
+            stale_after_s=self._stale_after_s,
+            last_arm_s=self._last_arm_s,
+            retry_s=ARM_RETRY_S,
+        ):
+            assert self._telem is not None
+            self._send(port, p.Arm(0, arm=True, token=self._telem.trip_count), "arms_sent")
+            self._last_arm_s = now_s
+        armed = up and self._telem is not None and bool(self._telem.state & p.STATE_ARMED)
+        choice = sv.what_to_send(fresh, self._frame is not None, armed)
+        if choice is sv.Send.COMMAND:
+            assert self._frame is not None
+            seq = self._send(port, p.command_message(self._frame, 0), "commands_sent")
+            self._cmd_sent_s[seq] = now_s
+            self._stats = dataclasses.replace(self._stats, last_cmd_seq=seq)
+        elif choice is sv.Send.HEARTBEAT:
+            self._send(port, p.Heartbeat(0), "heartbeats_sent")
+        else:
+            self._bump(withheld_periods=1)
+
+    def _send(self, port: Port, msg: p.Message, counter: str) -> int:
+        """Write ``msg`` with the next sequence number (§3: every frame, any type)."""
+        seq = self._seq
+        self._seq = (self._seq + 1) & 0xFF
+        port.write(p.encode(dataclasses.replace(msg, seq=seq)))
+        self._bump(frames_sent=1, **{counter: 1})
+        return seq
+
+    def _bump(self, **counts: int) -> None:
+        s = self._stats
+        self._stats = dataclasses.replace(s, **{k: getattr(s, k) + v for k, v in counts.items()})
+
+    def _on_data(self, data: bytes) -> None:
+        now = asyncio.get_running_loop().time()
+        for msg in self._decoder.feed(data):
+            if isinstance(msg, p.Telem):
+                self._on_telem(msg, now)
+
+    def _on_telem(self, msg: p.Telem, now_s: float) -> None:
+        if msg.proto_version != p.PROTO_VERSION:
+            if self._stats.bad_version == 0:
+                log.error("tcu: unknown proto_version %d, not arming", msg.proto_version)
+            self._bump(bad_version=1)
+            return
+        if sv.device_reset(self._telem, msg):
+            self._bump(device_resets=1)
+            self._params_due = True
+        if not self._telem_seen_on_port:
+            self._telem_seen_on_port = True
+            self._was_up = True
+            self._params_due = True
+        sent_s = self._cmd_sent_s.pop(msg.ack_seq, None)
+        if sent_s is not None:
+            self._stats = dataclasses.replace(self._stats, ack_latency_s=now_s - sent_s)
+            # Older seqs can no longer be acknowledged.
+            self._cmd_sent_s = {k: v for k, v in self._cmd_sent_s.items() if v > sent_s}
+        self._telem = msg
+        self._telem_s = now_s
+        self._bump(telemetry_received=1)
