@@ -230,7 +230,7 @@ def test_sigkill_loses_only_what_was_not_flushed(tmp_path: Path) -> None:
     with RunReader.open(path) as reader:
         assert reader.count("tick") == 60
         assert reader.count("tactor") == 60 and reader.count("flc") == 60
-        assert len(reader.limit("nz_positive").value) == 60
+        assert len(reader.limit("nz_upper").value) == 60
         assert [e.kind for e in reader.events()] == ["link_up"]
         assert reader.run.aircraft == "c172p"
 

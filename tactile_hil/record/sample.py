@@ -98,10 +98,10 @@ def synthetic_tick(t_s: float, wall_s: float) -> TickRecord:
         _limit("gamma_lower", "deg", -12.0 + (ias - 100.0) * 0.1, gamma, False, 2.0),
         _limit("pitch_upper", "deg", 20.0, pitch, True, 3.0),
         _limit("pitch_lower", "deg", -10.0, pitch, False, 3.0),
-        _limit("bank_height", "deg", bank_limit, abs(bank), True, 5.0),
-        _limit("bank_overall", "deg", 60.0, abs(bank), True, 5.0),
-        _limit("nz_positive", "g", min(3.8, (ias / 52.0) ** 2), nz, True, 0.15),
-        _limit("nz_negative", "g", max(-1.52, -((ias / 65.0) ** 2)), nz, False, 0.15),
+        _limit("bank_height", "deg", bank_limit, bank, True, 5.0),
+        _limit("bank", "deg", 60.0, bank, True, 5.0),
+        _limit("nz_upper", "g", min(3.8, (ias / 52.0) ** 2), nz, True, 0.15),
+        _limit("nz_lower", "g", max(-1.52, -((ias / 65.0) ** 2)), nz, False, 0.15),
     )
     env = EnvelopeStatus(
         limits=limits,
