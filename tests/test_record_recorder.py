@@ -79,12 +79,12 @@ def test_roundtrip_keeps_every_value(tmp_path: Path) -> None:
         assert (run.aircraft, run.scenario, run.source) == ("c172p", "paper", "jsbsim")
         assert run.config == {"k": 0.5} and run.meta == {"operator": "test"}
         assert "sqlite" in run.versions
-        tick = reader.columns("tick")
-        assert len(tick["t_s"]) == len(TICKS)
-        assert tick["flight_gamma_deg"][47] == TICKS[47].flight.gamma_deg
-        assert tick["state_ias_kt"][5] == TICKS[5].state.ias_kt
-        assert math.isnan(tick["state_beta_deg"][0])  # NaN survives as NaN
-        assert tick["env_binding"][47] == TICKS[47].envelope.binding
+        cols = reader.columns("tick")
+        assert len(cols["t_s"]) == len(TICKS)
+        assert cols["flight_gamma_deg"][47] == TICKS[47].flight.gamma_deg
+        assert cols["state_ias_kt"][5] == TICKS[5].state.ias_kt
+        assert math.isnan(cols["state_beta_deg"][0])  # NaN survives as NaN
+        assert cols["env_binding"][47] == TICKS[47].envelope.binding
         assert list(reader.limits()) == [item.name for item in TICKS[0].envelope.limits]
         gamma_up = reader.limit("gamma_upper")
         expected = [t.envelope.limit("gamma_upper").proximity for t in TICKS]
