@@ -6,7 +6,7 @@ vs_kt: 48
 vs_inverted_kt: 60
 n_pos_g: 3.8
 n_neg_g: -1.52
-k_per_s: 0.08
+k_per_s: 0.07
 min_flying_ias_kt: 25
 ground_agl_m: 2.0
 initial:

@@ -9,6 +9,8 @@ n_neg_g: -3.0
 k_per_s: 0.1
 min_flying_ias_kt: 60
 ground_agl_m: 2.5
+pilot:
+  nz_cmd_max_g: 6.0  # the pilot may pull hard in a fighter (floor recovery, turns)
 initial:
   alt_msl_m: 4500
   ias_kt: 350

@@ -64,6 +64,7 @@ class PilotGains(StrictModel):
     nz_ki_per_g_s: float = 0.5  # integral of the same
     q_kd_per_dps: float = 0.02  # elevator per deg/s of pitch rate (damping)
     gamma_k_per_s: float = 0.6  # commanded flight-path rate per unit flight-path error
+    height_k_deg_per_m: float = 0.2  # flight-path command per metre of height error
     nz_cmd_min_g: float = -0.5  # the pilot's own load-factor limits in gamma mode
     nz_cmd_max_g: float = 2.5
     bank_kp_per_deg: float = 0.03  # aileron per deg of bank error

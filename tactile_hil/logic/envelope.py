@@ -13,7 +13,8 @@ Limits (LimitStatus names):
   the other end means no flight-path angle keeps the speed inside: the limit is then
   taken as +90 deg (lower) or -90 deg (upper), i.e. reached.
 - ``bank_height``: eq 15, wings level at or below 2 m, then +20 deg per 13 m of height;
-  ``bank``: the overall 60 deg. Both symmetric in the sign of bank.
+  ``bank``: the overall 60 deg. Both symmetric in the sign of bank; ``bank_height`` does not
+  bind where eq 15 allows more than the overall limit (above 41 m with the paper's data).
 - ``pitch_upper`` / ``pitch_lower``: +20 / -10 deg.
 - ``nz_upper`` / ``nz_lower``: the V-n diagram, n_max(V) = min(n_pos, (V/V_s)^2) and
   n_min(V) = max(n_neg, -(V/V_s,inv)^2), V the indicated airspeed.
@@ -106,13 +107,10 @@ def bank_limits(
     total = _status("bank", "deg", overall, fd.bank_deg, overall - phi, min(band, overall))
     if not (airborne and math.isfinite(fd.height_agl_m)):
         return _unbound("bank_height", "deg", fd.bank_deg), total
-    lim = min(
-        overall,
-        max(
-            aircraft.bank_height.wings_level_tolerance_deg,
-            bank_height_limit_deg(fd.height_agl_m, aircraft),
-        ),
-    )
+    by_height = bank_height_limit_deg(fd.height_agl_m, aircraft)
+    if by_height >= overall:  # high enough: only the overall limit applies
+        return _unbound("bank_height", "deg", fd.bank_deg), total
+    lim = max(aircraft.bank_height.wings_level_tolerance_deg, by_height)
     return _status("bank_height", "deg", lim, fd.bank_deg, lim - phi, min(band, lim)), total
 
 

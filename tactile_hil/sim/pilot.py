@@ -30,6 +30,7 @@ class PilotSensors:
     """What the pilot reads each step (angles deg, rates deg/s, speeds kt)."""
 
     gamma_deg: float
+    height_agl_m: float
     track_deg: float
     bank_deg: float
     ias_kt: float
@@ -44,13 +45,15 @@ class PilotSensors:
 class Channels:
     """The active setting of each channel at one time: (mode, value), mode None = default."""
 
-    pitch: tuple[str, float]  # "gamma_deg" | "nz_g" | "elevator"
+    pitch: tuple[str, float]  # "gamma_deg" | "height_agl_m" | "nz_g" | "elevator"
     roll: tuple[str, float]  # "bank_deg" | "heading_deg" | "aileron"
     speed: tuple[str, float]  # "ias_kt" | "throttle"  (ias_ratio resolved to ias_kt)
     rudder: float | None
     gamma_rate_dps: float
     nz_rate_gps: float
     bank_rate_dps: float
+    height_gamma_max_deg: float
+    floor: bool  # below the scenario's floor: climb, whatever the phase says
 
 
 def channels_at(scenario: Scenario, t_s: float, initial_ias_kt: float) -> Channels:
@@ -59,11 +62,11 @@ def channels_at(scenario: Scenario, t_s: float, initial_ias_kt: float) -> Channe
     roll: tuple[str, float] = ("bank_deg", 0.0)
     speed: tuple[str, float] = ("ias_kt", initial_ias_kt)
     rudder: float | None = None
-    rates = (4.0, 1.0, 15.0)
+    rates = (4.0, 1.0, 15.0, 3.0)
     for phase in scenario.phases:
         if phase.at_s > t_s:
             break
-        for key in ("gamma_deg", "nz_g", "elevator"):
+        for key in ("gamma_deg", "height_agl_m", "nz_g", "elevator"):
             value = getattr(phase, key)
             if value is not None:
                 pitch = (key, float(value))
@@ -79,8 +82,13 @@ def channels_at(scenario: Scenario, t_s: float, initial_ias_kt: float) -> Channe
             speed = ("throttle", phase.throttle)
         if phase.rudder is not None:
             rudder = None if phase.rudder == "auto" else phase.rudder
-        rates = (phase.gamma_rate_dps, phase.nz_rate_gps, phase.bank_rate_dps)
-    return Channels(pitch, roll, speed, rudder, *rates)
+        rates = (
+            phase.gamma_rate_dps,
+            phase.nz_rate_gps,
+            phase.bank_rate_dps,
+            phase.height_gamma_max_deg,
+        )
+    return Channels(pitch, roll, speed, rudder, *rates, floor=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -121,6 +129,8 @@ def fly(
     """One pilot step at scenario time ``t_s`` (s). Returns controls and the new memory."""
     dt = 0.0 if memory.t_s is None else max(0.0, t_s - memory.t_s)
     ch = channels_at(scenario, t_s, initial_ias_kt)
+    if scenario.floor_agl_m is not None and sensors.height_agl_m < scenario.floor_agl_m:
+        ch = replace(ch, pitch=("gamma_deg", scenario.floor_gamma_deg), floor=True)
     elevator, mem = _pitch(ch, gains, sensors, memory, dt)
     aileron, mem = _roll(ch, gains, sensors, mem, dt)
     throttle, mem = _speed(ch, gains, sensors, mem, dt)
@@ -138,10 +148,16 @@ def _pitch(
     mode, value = ch.pitch
     if mode == "elevator":
         return value, replace(m, pitch_mode=mode)
+    if mode == "height_agl_m":
+        # Height hold is gamma hold with the command set by the height error.
+        limit = ch.height_gamma_max_deg
+        value = _clip(g.height_k_deg_per_m * (value - s.height_agl_m), -limit, limit)
+        mode = "gamma_deg"
     measured = s.gamma_deg if mode == "gamma_deg" else s.nz_g
     target = measured if mode != m.pitch_mode else m.pitch_target
     rate = ch.gamma_rate_dps if mode == "gamma_deg" else ch.nz_rate_gps
-    target = _ease(target, value, rate, dt)
+    # Floor recovery takes the climb at once; otherwise the target eases in.
+    target = max(target, value) if ch.floor else _ease(target, value, rate, dt)
     if mode == "gamma_deg":
         v_mps = max(s.tas_kt * KT_TO_MPS, 10.0)
         gamma_dot = math.radians(g.gamma_k_per_s * (target - s.gamma_deg))

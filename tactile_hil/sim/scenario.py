@@ -16,7 +16,7 @@ from tactile_hil.config.loader import StrictModel, config_path, load_model
 
 DEFAULT_SCENARIO = "paper"
 
-_PITCH_KEYS = ("gamma_deg", "nz_g", "elevator")
+_PITCH_KEYS = ("gamma_deg", "height_agl_m", "nz_g", "elevator")
 _ROLL_KEYS = ("bank_deg", "heading_deg", "aileron")
 _SPEED_KEYS = ("ias_kt", "ias_ratio", "throttle")
 
@@ -26,17 +26,20 @@ class Phase(StrictModel):
     carry over from the previous phase (the scenario starts level, wings level, holding
     the initial airspeed, rudder coordinating).
 
-    Pitch: ``gamma_deg`` (flight-path angle, deg), ``nz_g`` (normal load factor, g) or
-    ``elevator`` (stick, +1 full back). Roll: ``bank_deg`` (+ right), ``heading_deg``
-    (track, true, deg) or ``aileron`` (+1 full right). Speed: ``ias_kt``, ``ias_ratio``
-    (times the aircraft's initial IAS) or ``throttle`` (0..1). ``rudder``: pedal (+1 right)
-    or ``auto`` (the pilot coordinates the turn, the default). The easing rates are those of
-    the latest phase.
+    Pitch: ``gamma_deg`` (flight-path angle, deg), ``height_agl_m`` (track a height above
+    terrain with at most ``height_gamma_max_deg`` of climb or descent), ``nz_g`` (normal
+    load factor, g) or ``elevator`` (stick, +1 full back). Roll: ``bank_deg`` (+ right),
+    ``heading_deg`` (track, true, deg) or ``aileron`` (+1 full right). Speed: ``ias_kt``,
+    ``ias_ratio`` (times the aircraft's initial IAS) or ``throttle`` (0..1). ``rudder``:
+    pedal (+1 right) or ``auto`` (the pilot coordinates the turn, the default). The easing
+    rates are those of the latest phase.
     """
 
     at_s: float = Field(ge=0.0)
     label: str = ""
     gamma_deg: float | None = Field(default=None, ge=-90.0, le=90.0)
+    height_agl_m: float | None = Field(default=None, gt=0.0)
+    height_gamma_max_deg: float = Field(default=3.0, gt=0.0, le=30.0)
     nz_g: float | None = Field(default=None, ge=-5.0, le=12.0)
     elevator: float | None = Field(default=None, ge=-1.0, le=1.0)
     bank_deg: float | None = Field(default=None, ge=-180.0, le=180.0)
@@ -81,6 +84,11 @@ class Scenario(StrictModel):
     description: str = ""
     duration_s: float = Field(gt=0.0)
     start: ScenarioStart = ScenarioStart()
+    # Below this height above terrain the pilot stops any descent and climbs at
+    # floor_gamma_deg, whatever the phase asks: a scenario must not fly a fast aircraft
+    # into the ground. None: no floor (low-level scenarios).
+    floor_agl_m: float | None = Field(default=None, gt=0.0)
+    floor_gamma_deg: float = Field(default=5.0, gt=0.0, le=30.0)
     phases: tuple[Phase, ...]
     expect: tuple[Expectation, ...] = ()
 
