@@ -101,29 +101,54 @@ def explain(args: argparse.Namespace) -> dict[str, Any]:
     }
 
 
+def _num(value: Any, spec: str = ".3f") -> str:
+    return format(value, spec) if isinstance(value, int | float) else str(value)
+
+
+def text_lines(result: dict[str, Any]) -> list[str]:
+    """The explanation for a person: one block per stage."""
+    fd = result["flight_data"]
+    lines = [
+        f"{result['aircraft']}: "
+        + ", ".join(
+            f"{k} {_num(fd[k], '.2f')}"
+            for k in (
+                "gamma_deg",
+                "turn_rate_dps",
+                "ias_kt",
+                "bank_deg",
+                "pitch_deg",
+                "nz_g",
+                "nx_g",
+                "height_agl_m",
+            )
+        )  # fmt: skip
+    ]
+    lines.append("limits: value / limit / margin / proximity")
+    for lim in result["limits"]:
+        lines.append(
+            f"  {lim['name']:<13}{_num(lim['value']):>10} {_num(lim['limit']):>10} "
+            f"{_num(lim['margin']):>10} {lim['proximity']:5.2f} {lim['unit']}"
+            + ("" if lim["binds"] else "  (does not bind)")
+        )
+    lines.append(f"binding limit: {result['binding_limit']}")
+    lines.append("FLC in:  " + ", ".join(f"{k}={_num(v)}" for k, v in result["flc_inputs"].items()))
+    lines.append("FLC out: " + ", ".join(f"{k}={_num(v)}" for k, v in result["flc_output"].items()))
+    lines.append(f"cue: {result['cue']}  (frequency band {result['frequency_band_hz']} Hz)")
+    for t in result["tactors"]:
+        if t["frequency_hz"] > 0:
+            lines.append(
+                f"  T{t['tactor']:<2} {t['frequency_hz']:6.1f} Hz  on {t['on_ms']} ms  "
+                f"off {t['off_ms']} ms"
+            )
+    return lines
+
+
 def main(args: argparse.Namespace) -> int:
     result = explain(args)
     if args.json:
         json.dump(result, sys.stdout, indent=2)
         sys.stdout.write("\n")
-        return 0
-    fd = result["flight_data"]
-    print(f"{result['aircraft']}: γ {fd['gamma_deg']:+.2f}°, turn {fd['turn_rate_dps']:+.2f}°/s, "
-          f"IAS {fd['ias_kt']:.1f} kt, bank {fd['bank_deg']:+.1f}°, pitch {fd['pitch_deg']:+.1f}°, "
-          f"nz {fd['nz_g']:.2f}, nx {fd['nx_g']:+.3f}, height {fd['height_agl_m']:.0f} m")  # fmt: skip
-    print("limits (value / limit / margin / proximity):")
-    for lim in result["limits"]:
-        binds = "" if lim["binds"] else "  (does not bind)"
-        print(f"  {lim['name']:<12} {lim['value']:>9.3f} / {lim['limit']!s:>9} {lim['unit']:<5} "
-              f"margin {lim['margin']!s:>8}  proximity {lim['proximity']:.2f}{binds}")  # fmt: skip
-    print(f"binding limit: {result['binding_limit']}")
-    fin, fout = result["flc_inputs"], result["flc_output"]
-    print("FLC in:  " + ", ".join(f"{k}={v:.3f}" for k, v in fin.items()))
-    print(f"FLC out: vertical={fout['vertical']:.3f} side={fout['side']:.3f} "
-          f"frequency={fout['frequency_hz']:.1f} Hz fallback={fout['fallback']}")  # fmt: skip
-    print(f"cue: {result['cue']} (frequency band {result['frequency_band_hz']} Hz)")
-    for t in result["tactors"]:
-        if t["frequency_hz"] > 0:
-            print(f"  T{t['tactor']:<2} {t['frequency_hz']:6.1f} Hz  on {t['on_ms']} ms  "
-                  f"off {t['off_ms']} ms")  # fmt: skip
+    else:
+        print("\n".join(text_lines(result)))
     return 0
