@@ -1,0 +1,1 @@
+"""Running as a service: systemd notify, runtime files, the control socket."""
