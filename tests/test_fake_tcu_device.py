@@ -162,7 +162,9 @@ def test_heartbeat_feeds_watchdog_and_ends_lost_pattern() -> None:
 
 def test_lost_warning_can_be_disabled_by_params() -> None:
     h = Host()
-    h.send(p.Params, controller=2, kp_per_s=20.0, ki_per_s2=100.0, telem_period_ms=40, lost_warn_ms=0)
+    h.send(
+        p.Params, controller=2, kp_per_s=20.0, ki_per_s2=100.0, telem_period_ms=40, lost_warn_ms=0
+    )
     h.arm()
     h.run(240)
     assert not h.dev.display_lost and h.dev.armed

@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 from collections.abc import Callable
+from typing import TextIO
 
 from tactile_hil.errors import LinkLost, TransportUnavailable
 from tactile_hil.fake_tcu.device import MotorBank, TcuDevice
@@ -44,16 +45,28 @@ class _Port:
 class InProcessTcu:
     """One fake TCU at a time; ``kill`` makes it vanish, ``start`` brings a fresh one (reset)."""
 
-    def __init__(self, make_bank: Callable[[], MotorBank], *, faults: Faults | None = None):
+    def __init__(
+        self,
+        make_bank: Callable[[], MotorBank],
+        *,
+        faults: Faults | None = None,
+        log: TextIO | None = None,
+    ) -> None:
         self._make_bank = make_bank
         self._faults = faults
+        self._log = log
         self.runner: DeviceRunner | None = None
         self._task: asyncio.Task[None] | None = None
         self._port: _Port | None = None
 
-    async def start(self) -> None:
+    async def start(self, faults: Faults | None = None) -> None:
+        """Power on a fresh device (after ``kill``: a reset one), optionally with new faults."""
+        if faults is not None:
+            self._faults = faults
         loop = asyncio.get_running_loop()
-        self.runner = DeviceRunner(TcuDevice(self._make_bank()), loop.time, faults=self._faults)
+        self.runner = DeviceRunner(
+            TcuDevice(self._make_bank()), loop.time, faults=self._faults, log=self._log
+        )
         self._task = asyncio.create_task(self.runner.run())
 
     async def kill(self) -> None:

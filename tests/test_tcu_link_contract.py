@@ -1,0 +1,327 @@
+"""One contract for the TCU link over every transport: in-process fake, pty, TCP.
+
+Each transport runs the real link against the real fake TCU (a subprocess for pty and
+TCP); the fake's JSON-lines log tells what the device actually received and did.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import io
+import json
+import socket
+import subprocess
+import sys
+from collections.abc import AsyncIterator, Callable
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tactile_hil.fake_tcu.inprocess import InProcessTcu
+from tactile_hil.fake_tcu.runner import Faults
+from tactile_hil.model import Cue, TactileFrame, TactorCommand
+from tactile_hil.tactor.bank import TactorBank
+from tactile_hil.tactor.params import load_tactor_params
+from tactile_hil.tcu import protocol as p
+from tactile_hil.tcu.link import TcuLink
+from tactile_hil.tcu.supervision import LinkState
+from tactile_hil.tcu.transport import Connector, DataCallback, Port
+
+FRAME = TactileFrame(0.0, (TactorCommand(150.0, 50, 0),) * 16, Cue.DISPLAY)
+PARAMS = p.Params(0, controller=2, kp_per_s=20.0, ki_per_s2=100.0)
+SUBSTEPS = 5  # a coarser plant: these tests are about the link, not motor physics
+
+
+class ProcTcu:
+    """The fake TCU as its own process, on a pty (reached through a stable symlink, as a
+    /dev/serial/by-id path would be) or on TCP."""
+
+    def __init__(self, mode: str, tmp: Path) -> None:
+        self.mode = mode
+        self.log_path = tmp / "fake-tcu.jsonl"
+        self.link_path = tmp / "ttyTCU"
+        self.proc: subprocess.Popen[str] | None = None
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            self.port = s.getsockname()[1]
+
+    @property
+    def url(self) -> str:
+        return str(self.link_path) if self.mode == "pty" else f"socket://127.0.0.1:{self.port}"
+
+    async def start(self, *extra: str) -> None:
+        wire = ["--pty", "--link", str(self.link_path)]
+        if self.mode == "tcp":
+            wire = ["--tcp", f"127.0.0.1:{self.port}"]
+        cmd = [sys.executable, "-m", "tactile_hil.fake_tcu", *wire, "--log", str(self.log_path)]
+        cmd += ["--substeps", str(SUBSTEPS), *extra]
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
+        assert self.proc.stdout is not None
+        line = await asyncio.to_thread(self.proc.stdout.readline)
+        assert line.split()[0] == ("PTY" if self.mode == "pty" else "TCP"), line
+
+    async def kill(self) -> None:
+        if self.proc is not None:
+            self.proc.kill()
+            await asyncio.to_thread(self.proc.wait)
+            self.proc = None
+
+    def events(self) -> list[dict[str, Any]]:
+        if not self.log_path.exists():
+            return []
+        return [json.loads(line) for line in self.log_path.read_text().splitlines()]
+
+    def connector(self) -> Connector | None:
+        return None
+
+
+class LocalTcu:
+    """The fake TCU in this event loop."""
+
+    def __init__(self) -> None:
+        self.log = io.StringIO()
+        params = load_tactor_params("set-a")
+        self.tcu = InProcessTcu(lambda: TactorBank(params, substeps=SUBSTEPS), log=self.log)
+        self.url = "in-process"
+
+    async def start(self, *extra: str) -> None:
+        faults = Faults(corrupt=float(extra[1])) if extra[:1] == ("--corrupt",) else None
+        await self.tcu.start(faults)
+
+    async def kill(self) -> None:
+        await self.tcu.kill()
+
+    def events(self) -> list[dict[str, Any]]:
+        return [json.loads(line) for line in self.log.getvalue().splitlines()]
+
+    def connector(self) -> Connector | None:
+        return self.tcu.connect
+
+
+Tcu = ProcTcu | LocalTcu
+
+
+@pytest.fixture(params=["in-process", "pty", "tcp"])
+async def tcu(request: pytest.FixtureRequest, tmp_path: Path) -> AsyncIterator[Tcu]:
+    dev: Tcu = LocalTcu() if request.param == "in-process" else ProcTcu(request.param, tmp_path)
+    yield dev
+    await dev.kill()
+
+
+async def wait_until(cond: Callable[[], object], timeout_s: float = 3.0) -> None:
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + timeout_s
+    while not cond():
+        if loop.time() > deadline:
+            raise AssertionError("condition not met in time")
+        await asyncio.sleep(0.005)
+
+
+@contextlib.asynccontextmanager
+async def running(link: TcuLink, *, feed: bool = True) -> AsyncIterator[Callable[[bool], None]]:
+    """Run ``link`` while a task submits FRAME every 20 ms (like the daemon); yields a
+    switch that pauses and resumes the frames."""
+    feeding = [feed]
+
+    async def daemon() -> None:
+        while True:
+            if feeding[0]:
+                link.submit(FRAME)
+            await asyncio.sleep(0.02)
+
+    def switch(on: bool) -> None:
+        feeding[0] = on
+
+    async with asyncio.TaskGroup() as tg:
+        run = tg.create_task(link.run())
+        frames = tg.create_task(daemon())
+        try:
+            yield switch
+        finally:
+            frames.cancel()
+            await link.close()
+            await run
+
+
+def make_link(tcu: Tcu, connector: Connector | None = None, **kw: Any) -> TcuLink:
+    return TcuLink(tcu.url, connector=connector or tcu.connector(), params=PARAMS, **kw)
+
+
+def kinds(events: list[dict[str, Any]]) -> list[str]:
+    return [e["event"] for e in events if e["event"] != "cmd"]
+
+
+async def test_frames_acknowledged_and_telemetry_decoded(tcu: Tcu) -> None:
+    await tcu.start()
+    link = make_link(tcu)
+    async with running(link):
+        await wait_until(lambda: link.state is LinkState.UP)
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        # The motors spin up to 2π·150 rad/s, reported in telemetry in rad/s.
+        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 800)  # type: ignore[union-attr]
+        sent = link.stats.last_cmd_seq
+        await wait_until(lambda: link.latest_telemetry.ack_seq == link.stats.last_cmd_seq)  # type: ignore[union-attr]
+        t = link.latest_telemetry
+        assert t is not None and max(t.speeds_rad_s) < 1100 and 0 < min(t.drive_v) <= 5.0
+        assert link.stats.ack_latency_s is not None and sent is not None
+    await wait_until(lambda: "disarmed" in kinds(tcu.events()))  # the device got the last bytes
+    events = tcu.events()
+    cmds = [e for e in events if e["event"] == "cmd"]
+    assert cmds[0]["freq_hz"] == [150.0] * 16 and cmds[0]["on_ms"] == [50] * 16
+    assert any(e["event"] == "params" and e["controller"] == 2 for e in events)
+    # close(): all-off, then disarm, as the last things the device heard.
+    assert cmds[-1]["freq_hz"] == [0.0] * 16
+    assert kinds(events)[-2:] == ["all_off", "disarmed"]
+    assert link.state is LinkState.DOWN
+
+
+async def test_watchdog_trips_on_silence_and_rearm_uses_new_token(tcu: Tcu) -> None:
+    await tcu.start()
+    link = make_link(tcu)
+    async with running(link) as feed:
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        feed(False)  # the loop computing frames stalls: the link goes silent
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.watchdog_tripped)
+        tripped = link.latest_telemetry
+        assert tripped is not None and not tripped.armed and tripped.trip_count == 1
+        feed(True)
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        assert link.stats.withheld_periods > 0
+    events = tcu.events()
+    ks = kinds(events)
+    first = ks.index("armed")
+    assert ks[first : first + 4] == ["armed", "display_lost", "tripped", "all_off"]
+    trip = next(e for e in events if e["event"] == "tripped")
+    lost = next(e for e in events if e["event"] == "display_lost")
+    assert lost["since_last_frame_ms"] == 100 and trip["since_last_frame_ms"] == 250
+    arms = [e["token"] for e in events if e["event"] == "armed"]
+    assert arms == [0, 1]  # the re-arm echoed the trip count read after the trip
+
+
+class NoisyPort:
+    """Wraps a port: garbage (no 0x00 in it, the worst case) before every 3rd write."""
+
+    def __init__(self, port: Port) -> None:
+        self._port = port
+        self._n = 0
+        self.lost = port.lost
+
+    def write(self, data: bytes) -> None:
+        self._n += 1
+        if self._n % 3 == 0:
+            self._port.write(bytes([0x55, 0xAA, 0x13, 0xFF] * 5))
+        self._port.write(data)
+
+    def pending_bytes(self) -> int:
+        return self._port.pending_bytes()
+
+    def close(self) -> None:
+        self._port.close()
+
+
+async def test_garbage_on_the_line_both_ways(tcu: Tcu) -> None:
+    await tcu.start("--corrupt", "0.3")
+    inner = tcu.connector()
+    if inner is None:
+        from tactile_hil.tcu.transport import serial_connector
+
+        inner = serial_connector(tcu.url)
+
+    async def noisy(on_data: DataCallback) -> Port:
+        return NoisyPort(await inner(on_data))
+
+    link = make_link(tcu, connector=noisy)
+    async with running(link):
+        await wait_until(lambda: link.stats.decoder.crc_errors + link.stats.decoder.resyncs >= 5)
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.rx_errors >= 5)
+        acked = link.latest_telemetry
+        assert acked is not None and acked.armed and acked.rx_frames >= 10
+        # Garbage before a frame costs nothing thanks to the leading delimiter.
+        assert acked.rx_errors <= acked.rx_frames
+    assert link.stats.decoder.frames > 0
+
+
+async def test_device_killed_and_restarted(tcu: Tcu) -> None:
+    await tcu.start()
+    link = make_link(tcu)
+    loop = asyncio.get_running_loop()
+    async with running(link):
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await tcu.kill()
+        await wait_until(lambda: link.state is not LinkState.UP)
+        await asyncio.sleep(0.3)  # it stays gone for a while: the link retries meanwhile
+        await tcu.start()
+        back_s = loop.time()
+        await wait_until(lambda: link.state is LinkState.UP, timeout_s=1.0)
+        reconnect_s = loop.time() - back_s
+        # A reset device: trip count 0 again, re-armed with it, parameters resent.
+        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        assert link.stats.reconnects >= 1 and reconnect_s < 1.0
+    events = tcu.events()
+    assert [e["token"] for e in events if e["event"] == "armed"] == [0, 0]
+    assert sum(1 for e in events if e["event"] == "params") == 2
+
+
+@pytest.mark.parametrize("mode", ["pty", "tcp"])
+async def test_port_vanishes_mid_flight_and_comes_back(mode: str, tmp_path: Path) -> None:
+    tcu = ProcTcu(mode, tmp_path)
+    await tcu.start("--disconnect-after", "0.6", "--down-for", "0.4")
+    link = make_link(tcu)
+    try:
+        async with running(link):
+            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await wait_until(lambda: link.state is not LinkState.UP)
+            await wait_until(lambda: link.state is LinkState.UP, timeout_s=2.0)
+            # Same device, still running: it tripped while unplugged; re-armed with token 1.
+            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            assert link.latest_telemetry is not None
+            assert link.latest_telemetry.trip_count == 1
+            assert link.stats.reconnects == 1 and link.stats.device_resets == 0
+    finally:
+        await tcu.kill()
+    assert [e["token"] for e in tcu.events() if e["event"] == "armed"] == [0, 1]
+
+
+class OtherVersionPort:
+    """A peer that speaks a future protocol version: TELEM with proto_version 2."""
+
+    def __init__(self, on_data: DataCallback) -> None:
+        loop = asyncio.get_running_loop()
+        self.lost: asyncio.Future[BaseException | None] = loop.create_future()
+        self.written = p.FrameDecoder()
+        self._task = loop.create_task(self._talk(on_data))
+
+    async def _talk(self, on_data: DataCallback) -> None:
+        for seq in range(1000):
+            zeros = (0,) * 16
+            on_data(p.encode(p.Telem(seq % 256, 2, 0, 0, 0, seq * 20, 0, zeros, zeros, 0, 0)))
+            await asyncio.sleep(0.02)
+
+    def write(self, data: bytes) -> None:
+        self.written.feed(data)
+
+    def pending_bytes(self) -> int:
+        return 0
+
+    def close(self) -> None:
+        self._task.cancel()
+        if not self.lost.done():
+            self.lost.set_result(None)
+
+
+async def test_unknown_protocol_version_is_never_armed() -> None:
+    ports: list[OtherVersionPort] = []
+
+    async def connect(on_data: DataCallback) -> Port:
+        ports.append(OtherVersionPort(on_data))
+        return ports[-1]
+
+    link = TcuLink("v2", connector=connect)
+    async with running(link):
+        await wait_until(lambda: link.stats.bad_version >= 5)
+        assert link.state is LinkState.CONNECTING
+        assert link.latest_telemetry is None
+    assert link.stats.arms_sent == 1  # only close()'s disarm
+    assert ports[0].written.stats.frames == link.stats.frames_sent
