@@ -52,6 +52,7 @@ class TactorBank:
 
     ``marks_per_rev`` None takes the parameter file's value; 0 is an ideal speed sensor.
     ``controller`` is a PARAMS id or a name (see tactile_hil.tactor.control.CONTROLLERS).
+    ``model`` is the parameter set the controllers believe in (default: ``params``).
     Targets ≤ 0 turn a motor off. Durations are run in whole control periods; the remainder
     is carried to the next call, so many short calls add up to the same time as one long one.
     """
@@ -66,17 +67,22 @@ class TactorBank:
         ki: float = PAPER_KI,
         theta0_rad: float | FloatArray = 0.0,
         substeps: int = 20,
+        model: TactorParams | None = None,
     ) -> None:
         self.params = params
         self.n = n
         self.marks_per_rev = params.marks_per_rev if marks_per_rev is None else marks_per_rev
         self._plant = TactorPlant(params, n, CONTROL_PERIOD_S, substeps, theta0_rad)
         self._encoder = Encoder(n, self.marks_per_rev) if self.marks_per_rev > 0 else None
-        self._consts = LawConstants.from_params(params, CONTROL_PERIOD_S)
+        # The controller's nominal model: the plant's own parameters unless told otherwise
+        # (per-unit spread, or a robustness test).
+        self.model = params if model is None else model
+        self._consts = LawConstants.from_params(self.model, CONTROL_PERIOD_S)
         self._ticks = 0
         self._pending_s = 0.0
         self._measured = np.zeros(n)
         self._drive = np.zeros(n)
+        self._zero_age = np.zeros(n)
         self.set_controller(controller, kp, ki)
 
     def set_controller(self, controller: int | str, kp: float, ki: float) -> None:
@@ -113,10 +119,18 @@ class TactorBank:
         now_s = self._ticks * CONTROL_PERIOD_S
         if self._encoder is None:
             self._measured = self._plant.omega_rad_s.copy()
+            age_s = self._zero_age
         else:
-            self._measured = self._encoder.speed_rad_s(now_s)
+            self._measured, age_s = self._encoder.read(now_s)
         self._drive, self._state = law_step(
-            self.controller, self.kp, self.ki, self._consts, targets, self._measured, self._state
+            self.controller,
+            self.kp,
+            self.ki,
+            self._consts,
+            targets,
+            self._measured,
+            age_s,
+            self._state,
         )
         self._plant.run_period(self._drive)
         if self._encoder is not None:

@@ -37,6 +37,12 @@ BoolArray = npt.NDArray[np.bool_]
 CONTROLLERS: dict[str, int] = {"open-loop": 0, "eq9": 1, "eq10": 2, "switch-hold": 3}
 PAPER_KP = 354.0  # 1/s, section 3.2 of the paper
 PAPER_KI = 31343.0  # 1/s², section 3.2 of the paper
+# Switch-hold's bound on k_p × measurement age (rad): a loop delay d costs about k_p d rad
+# of the 76° phase margin at crossover (≈ k_p); 0.35 rad (20°) keeps about 56°. With the
+# integral gain scaled by scale**1.5, this pair was the best of the sweep in
+# docs/tactor-control.md (marks 1/4/8, seven parameter-error cases).
+AGE_MARGIN = 0.35
+KI_SCALE_POWER = 1.5
 
 
 def controller_id(controller: int | str) -> int:
@@ -81,18 +87,22 @@ class LawState:
     """Per-motor controller memory (arrays of one element per motor).
 
     ``integ``: the integral of eq 9/10 (rad), or for switch-hold the integral of the error
-    since hold was first entered (the learned model correction, kept across pulses).
+    while holding (the learned model correction, kept across pulses).
     ``hold``: 1.0 while switch-hold is holding, 0.0 while it is switching.
     ``ref_rad_s``: the target of the previous update (a change restarts the switch).
+    ``drive_v``: the voltage of the previous update; ``omega_hat_rad_s``: switch-hold's speed
+    estimate at the previous update.
     """
 
     integ: FloatArray
     hold: FloatArray
     ref_rad_s: FloatArray
+    drive_v: FloatArray
+    omega_hat_rad_s: FloatArray
 
     @classmethod
     def zeros(cls, n: int) -> LawState:
-        return cls(np.zeros(n), np.zeros(n), np.zeros(n))
+        return cls(*(np.zeros(n) for _ in range(5)))
 
 
 def _inverse_v(k: LawConstants, omega: FloatArray, u: FloatArray) -> FloatArray:
@@ -108,27 +118,49 @@ def law_step(
     k: LawConstants,
     target_rad_s: FloatArray,
     measured_rad_s: FloatArray,
+    age_s: FloatArray,
     state: LawState,
 ) -> tuple[FloatArray, LawState]:
     """One control update: drive voltages in [0, v_max] (V) and the next state.
 
+    ``measured_rad_s`` is the sensor's speed and ``age_s`` how old it is (the time since the
+    middle of the interval it averages; 0 for an ideal sensor). Only switch-hold uses the age.
     A target ≤ 0 turns the motor off (0 V); eq 9/10 then clear their integral.
     """
     on = target_rad_s > 0.0
     target = np.where(on, target_rad_s, 0.0)
-    err = target - measured_rad_s
     if controller == 0:
         v = target * k.inv_gain_v_s_per_rad + k.v_friction_v
-        new = state
+        integ, hold, omega_hat = state.integ, state.hold, state.omega_hat_rad_s
     elif controller in (1, 2):
+        err = target - measured_rad_s
         integ = np.where(on, state.integ + err * k.dt_s, 0.0)
         p_term = kp * err if controller == 1 else -kp * measured_rad_s
         v = _inverse_v(k, measured_rad_s, p_term + ki * integ)
-        new = LawState(integ, state.hold, target)
+        hold, omega_hat = state.hold, state.omega_hat_rad_s
     else:
-        v, new = _switch_hold(kp, ki, k, on, target, measured_rad_s, err, state)
-    v = np.where(on, np.clip(v, 0.0, k.v_max_v), 0.0)
-    return v, new
+        v, integ, hold, omega_hat = _switch_hold(
+            kp, ki, k, on, target, measured_rad_s, age_s, state
+        )
+    v = np.where(on, np.minimum(np.maximum(v, 0.0), k.v_max_v), 0.0)
+    return v, LawState(integ, hold, target, v, omega_hat)
+
+
+def _estimate(
+    k: LawConstants, measured: FloatArray, age_s: FloatArray, state: LawState
+) -> FloatArray:
+    """Switch-hold's speed now, rad/s: the measurement carried over its age by the model.
+
+    The model speed the previous voltage tends to is ω_∞ = G (V − V_c); a measurement y that
+    is ``age`` old becomes y + (age/τ)(ω_∞ − y) (first order in age/τ). Without a measurement
+    (fewer than two edges yet, or none for 100 ms) the model alone predicts one period ahead
+    from the previous estimate: a ω̂ + (1 − a) ω_∞, never below 0.
+    """
+    omega_inf = (state.drive_v - k.v_friction_v) / k.inv_gain_v_s_per_rad
+    carried = measured + age_s / k.tau_s * (omega_inf - measured)
+    predicted = np.maximum(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
+    result: FloatArray = np.where(measured > 0.0, carried, predicted)
+    return result
 
 
 def _switch_hold(
@@ -138,30 +170,39 @@ def _switch_hold(
     on: BoolArray,
     target: FloatArray,
     measured: FloatArray,
-    err: FloatArray,
+    age_s: FloatArray,
     state: LawState,
-) -> tuple[FloatArray, LawState]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Switch + hold: the time-optimal switch, then PI around the model (docs/tactor-control.md).
 
-    Switching: the one-period deadbeat voltage that lands ω on the target at the next update,
-    V_db = ((ω_ref − a ω)/(1 − a))/G + V_c + correction, is applied clamped; far from the
-    target that is full supply (or 0 V, a short brake) and so the minimum-time transient.
-    As soon as V_db is inside the supply range, the law switches to hold: PI on the error
-    around the inverse model, with the integral frozen while the output saturates in the
-    direction of the error (conditional integration). The integral starts where the previous
-    hold left it, so the switch is bumpless and a learned correction survives between pulses.
+    Switching: the one-period deadbeat voltage that lands the estimate ω̂ on the target at
+    the next update, V_db = ((ω_ref − a ω̂)/(1 − a))/G + V_c + V_i, applied clamped; far from
+    the target that is full supply (or 0 V, a short brake): the minimum-time transient.
+    As soon as V_db is inside the supply range, the law holds:
+
+        V = V_ss(ω_ref) + V_i + K_v e,   V_i += K_i,v e dt  (unless the output saturates in
+        the direction of e: conditional integration), e = ω_ref − ω_fb,
+
+    with K_v = (τ k_p − 1)/G and K_i,v = τ k_i/G, which is eq 10 with its integral started
+    bumplessly. V_i (volts) is the learned model correction, kept across pulses. The gains
+    shrink with the age of the measurement (k_p·age ≤ AGE_MARGIN, k_i by scale^1.5), so a
+    sparse encoder slows the trimming loop instead of making it oscillate.
+    Returns the voltage (unclamped), V_i, the hold flag and the estimate ω̂.
     """
-    correction = k.tau_s * ki * state.integ * k.inv_gain_v_s_per_rad
-    v_db = (target - k.decay * measured) / (1.0 - k.decay) * k.inv_gain_v_s_per_rad
-    v_db = v_db + k.v_friction_v + correction
-    changed = target != state.ref_rad_s
-    holding = (state.hold > 0.0) & ~changed
-    integ = state.integ + err * k.dt_s
-    v_hold = _inverse_v(k, measured, kp * err + ki * integ)
-    winding = ((v_hold > k.v_max_v) & (err > 0.0)) | ((v_hold < 0.0) & (err < 0.0))
-    integ = np.where(holding & ~winding & on, integ, state.integ)
-    v_hold = _inverse_v(k, measured, kp * err + ki * integ)
+    omega_hat = _estimate(k, measured, age_s, state)
+    feedback = np.where(measured > 0.0, measured, omega_hat)
+    scale = np.minimum(1.0, AGE_MARGIN / np.maximum(kp * age_s, 1e-9))
+    k_v = np.maximum(k.tau_s * kp * scale - 1.0, 0.0) * k.inv_gain_v_s_per_rad
+    k_iv = k.tau_s * ki * scale**KI_SCALE_POWER * k.inv_gain_v_s_per_rad
+    v_ss = target * k.inv_gain_v_s_per_rad + k.v_friction_v
+    err = target - feedback
+    v_hold = v_ss + state.integ + k_v * err
+    winding = ((v_hold >= k.v_max_v) & (err > 0.0)) | ((v_hold <= 0.0) & (err < 0.0))
+    holding = (state.hold > 0.0) & (target == state.ref_rad_s)
+    step = np.where(holding & ~winding, k_iv * err * k.dt_s, 0.0)
+    v_db = (target - k.decay * omega_hat) / (1.0 - k.decay) * k.inv_gain_v_s_per_rad
+    v_db += k.v_friction_v + state.integ
     reachable = (v_db >= 0.0) & (v_db <= k.v_max_v)
-    v = np.where(holding, v_hold, v_db)
+    v = np.where(holding, v_hold + step, v_db)
     hold = np.where(on & (holding | reachable), 1.0, 0.0)
-    return v, LawState(integ, hold, target)
+    return v, state.integ + step, hold, omega_hat

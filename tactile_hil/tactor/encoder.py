@@ -62,11 +62,19 @@ class Encoder:
         self.last_edge_us = np.where(moved, stamp_us[0], self.last_edge_us)
         self.edge_count += new
 
-    def speed_rad_s(self, now_s: float) -> FloatArray:
-        """Speed as the firmware computes it at time ``now_s`` (see the module docstring)."""
-        age_us = np.floor(now_s * 1e6) - self.last_edge_us
-        interval_us = np.maximum(np.maximum(self.period_us, age_us), 1.0)
-        speed: FloatArray = np.where(
-            age_us > self.timeout_us, 0.0, self.pitch_rad / (interval_us * 1e-6)
+    def read(self, now_s: float) -> tuple[FloatArray, FloatArray]:
+        """Speed (rad/s) as the firmware computes it at ``now_s``, and its age (s).
+
+        The age is the time from the middle of the interval the speed averages to ``now_s``:
+        (now − last edge) + P/2 for a period measurement, half the silence for the timeout
+        bound, 0 when the speed reads 0.
+        """
+        silence_us = np.floor(now_s * 1e6) - self.last_edge_us
+        interval_us = np.maximum(np.maximum(self.period_us, silence_us), 1.0)
+        valid = silence_us <= self.timeout_us
+        speed: FloatArray = np.where(valid, self.pitch_rad / (interval_us * 1e-6), 0.0)
+        age_us = np.where(
+            self.period_us >= silence_us, silence_us + 0.5 * self.period_us, 0.5 * silence_us
         )
-        return speed
+        age_s: FloatArray = np.where(valid & (speed > 0.0), age_us * 1e-6, 0.0)
+        return speed, age_s
