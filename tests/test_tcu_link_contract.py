@@ -166,6 +166,7 @@ async def test_frames_acknowledged_and_telemetry_decoded(tcu: Tcu) -> None:
         t = link.latest_telemetry
         assert t is not None and max(t.speeds_rad_s) < 1100 and 0 < min(t.drive_v) <= 5.0
         assert link.stats.ack_latency_s is not None and sent is not None
+        assert 0 < link.stats.frames_acked <= link.stats.commands_sent
     await wait_until(lambda: "disarmed" in kinds(tcu.events()))  # the device got the last bytes
     events = tcu.events()
     cmds = [e for e in events if e["event"] == "cmd"]

@@ -38,6 +38,7 @@ class LinkStats:
     params_sent: int = 0
     skipped_periods: int = 0  # write backlog: nothing sent this period
     withheld_periods: int = 0  # armed device, no fresh frame: nothing sent (§4 watchdog)
+    frames_acked: int = 0  # CMD_ALL frames whose seq came back as a TELEM ack_seq
     telemetry_received: int = 0
     bad_version: int = 0  # TELEM with an unknown proto_version (never armed)
     device_resets: int = 0
@@ -305,7 +306,11 @@ class TcuLink:
             self._params_due = True
         sent_s = self._cmd_sent_s.pop(msg.ack_seq, None)
         if sent_s is not None:
-            self._stats = dataclasses.replace(self._stats, ack_latency_s=now_s - sent_s)
+            self._stats = dataclasses.replace(
+                self._stats,
+                ack_latency_s=now_s - sent_s,
+                frames_acked=self._stats.frames_acked + 1,
+            )
             # Older seqs can no longer be acknowledged.
             self._cmd_sent_s = {k: v for k, v in self._cmd_sent_s.items() if v > sent_s}
         self._telem = msg
