@@ -83,6 +83,7 @@ class TactorBank:
         self._measured = np.zeros(n)
         self._drive = np.zeros(n)
         self._zero_age = np.zeros(n)
+        self._age = self._zero_age
         self.set_controller(controller, kp, ki)
 
     def set_controller(self, controller: int | str, kp: float, ki: float) -> None:
@@ -106,6 +107,16 @@ class TactorBank:
         return _read_only(self._measured)
 
     @property
+    def measured_age_s(self) -> FloatArray:
+        """Age of that speed (s from the middle of the interval it averages; read-only)."""
+        return _read_only(self._age)
+
+    @property
+    def law_state(self) -> LawState:
+        """The controllers' memory after the latest tick (frozen; arrays shared, do not modify)."""
+        return self._state
+
+    @property
     def true_rad_s(self) -> FloatArray:
         """Plant speed now, rad/s (read-only)."""
         return _read_only(self._plant.omega_rad_s)
@@ -119,9 +130,9 @@ class TactorBank:
         now_s = self._ticks * CONTROL_PERIOD_S
         if self._encoder is None:
             self._measured = self._plant.omega_rad_s.copy()
-            age_s = self._zero_age
+            self._age = self._zero_age
         else:
-            self._measured, age_s = self._encoder.read(now_s)
+            self._measured, self._age = self._encoder.read(now_s)
         self._drive, self._state = law_step(
             self.controller,
             self.kp,
@@ -129,7 +140,7 @@ class TactorBank:
             self._consts,
             targets,
             self._measured,
-            age_s,
+            self._age,
             self._state,
         )
         self._plant.run_period(self._drive)
