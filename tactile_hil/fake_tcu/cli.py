@@ -76,12 +76,13 @@ async def _serve(args: argparse.Namespace, log: TextIO | None) -> int:
 
     wire: PtyWire | TcpWire
     if args.pty:
-        wire = PtyWire(runner, args.link)
+        wire = PtyWire(runner.receive, args.link)
         _announce(f"PTY {wire.open()}")
     else:
         host, _, port = args.tcp.rpartition(":")
-        wire = TcpWire(runner, host or "127.0.0.1", int(port))
+        wire = TcpWire(runner.receive, host or "127.0.0.1", int(port))
         _announce(f"TCP {await wire.open()}")
+    runner.attach(wire.write)
 
     tasks = {asyncio.create_task(runner.run())}
     if args.disconnect_after is not None:

@@ -11,18 +11,19 @@ import asyncio
 import contextlib
 import os
 import tty
-
-from tactile_hil.fake_tcu.runner import DeviceRunner
+from collections.abc import Callable
 
 MAX_PENDING_BYTES = 4096
+
+DataCallback = Callable[[bytes], None]
 
 
 class PtyWire:
     """A pty pair: the host opens the slave path; we own the master (and hold the slave
     open so the master never sees EIO when the host closes and reopens it)."""
 
-    def __init__(self, runner: DeviceRunner, link_path: str | None = None) -> None:
-        self._runner = runner
+    def __init__(self, on_data: DataCallback, link_path: str | None = None) -> None:
+        self._on_data = on_data
         self._link_path = link_path
         self._master: int | None = None
         self._slave: int | None = None
@@ -42,12 +43,10 @@ class PtyWire:
             os.replace(tmp, self._link_path)  # atomic: a host never sees it missing
         loop = asyncio.get_running_loop()
         loop.add_reader(master, self._readable)
-        self._runner.attach(self._write)
         return path
 
     def close(self) -> None:
         """Unplug: the host's reads fail with EIO / "returned no data"."""
-        self._runner.attach(None)
         loop = asyncio.get_running_loop()
         if self._master is not None:
             loop.remove_reader(self._master)
@@ -66,9 +65,12 @@ class PtyWire:
             return
         except OSError:
             return  # EIO with no slave open: nothing to read
-        self._runner.receive(data)
+        self._on_data(data)
 
-    def _write(self, data: bytes) -> None:
+    def write(self, data: bytes) -> None:
+        """Send to the host; dropped while unplugged or when the host does not read."""
+        if self._master is None:
+            return
         if len(self._pending) + len(data) > MAX_PENDING_BYTES:
             self.dropped_bytes += len(data)
             return
@@ -96,8 +98,8 @@ class PtyWire:
 class TcpWire:
     """A TCP listener; one host at a time (a new connection replaces the old one)."""
 
-    def __init__(self, runner: DeviceRunner, host: str, port: int) -> None:
-        self._runner = runner
+    def __init__(self, on_data: DataCallback, host: str, port: int) -> None:
+        self._on_data = on_data
         self._host = host
         self._port = port
         self._server: asyncio.Server | None = None
@@ -110,8 +112,13 @@ class TcpWire:
         self._port = port  # a replug listens on the same port
         return f"{host}:{port}"
 
+    def write(self, data: bytes) -> None:
+        """Send to the connected host, if any; dropped when it does not read."""
+        client = self._client
+        if client is not None and client.transport.get_write_buffer_size() <= MAX_PENDING_BYTES:
+            client.transport.write(data)
+
     async def close(self) -> None:
-        self._runner.attach(None)
         if self._client is not None:
             self._client.transport.abort()
             self._client = None
@@ -124,21 +131,13 @@ class TcpWire:
         if self._client is not None:
             self._client.transport.abort()
         self._client = writer
-        transport = writer.transport
-
-        def send(data: bytes) -> None:
-            if transport.get_write_buffer_size() <= MAX_PENDING_BYTES:
-                transport.write(data)
-
-        self._runner.attach(send)
         try:
             while data := await reader.read(4096):
-                self._runner.receive(data)
+                self._on_data(data)
         except ConnectionError:
             pass
         finally:
             if self._client is writer:
-                self._runner.attach(None)
                 self._client = None
             with contextlib.suppress(ConnectionError):
-                transport.abort()
+                writer.transport.abort()
