@@ -20,8 +20,9 @@ Limits (LimitStatus names):
   n_min(V) = max(n_neg, -(V/V_s,inv)^2), V the indicated airspeed.
 
 Ground guard: below ``min_flying_ias_kt`` or at or below ``ground_agl_m`` the aircraft is
-on the ground (or its airspeed is not alive): gamma, V-n and eq 15 limits do not bind there,
-so taxiing does not alert. A limit whose inputs are not finite does not bind either
+on the ground (or its airspeed is not alive): gamma and V-n limits do not bind there, so
+taxiing does not alert. Eq 15 keeps binding on the ground (wings level on the gear is
+within the tolerance below), so the bank limit never decreases with height. A limit whose inputs are not finite does not bind either
 (FlightData.valid already tells the display not to cue from such data).
 
 Proximity: clip(1 - margin / band, 0, 1), rising linearly through the aircraft's warning
@@ -96,16 +97,14 @@ def bank_height_limit_deg(height_agl_m: float, aircraft: AircraftConfig) -> floa
     return bh.ramp_bank_deg * (height_agl_m - bh.wings_level_at_or_below_m) / bh.ramp_height_m
 
 
-def bank_limits(
-    fd: FlightData, aircraft: AircraftConfig, airborne: bool
-) -> tuple[LimitStatus, LimitStatus]:
+def bank_limits(fd: FlightData, aircraft: AircraftConfig) -> tuple[LimitStatus, LimitStatus]:
     band = aircraft.bands.bank_deg
     phi = abs(fd.bank_deg)
     if not math.isfinite(phi):
         return _unbound("bank_height", "deg", fd.bank_deg), _unbound("bank", "deg", fd.bank_deg)
     overall = aircraft.bank_max_deg
     total = _status("bank", "deg", overall, fd.bank_deg, overall - phi, min(band, overall))
-    if not (airborne and math.isfinite(fd.height_agl_m)):
+    if not math.isfinite(fd.height_agl_m):
         return _unbound("bank_height", "deg", fd.bank_deg), total
     by_height = bank_height_limit_deg(fd.height_agl_m, aircraft)
     if by_height >= overall:  # high enough: only the overall limit applies
@@ -156,7 +155,7 @@ def evaluate_envelope(fd: FlightData, aircraft: AircraftConfig) -> EnvelopeStatu
     """All limits of section 4.1 for one FlightData sample, and the FLC's four proximities."""
     airborne = is_airborne(fd, aircraft)
     g_lo, g_up = gamma_limits(fd, aircraft, airborne)
-    b_h, b_all = bank_limits(fd, aircraft, airborne)
+    b_h, b_all = bank_limits(fd, aircraft)
     p_up, p_lo = pitch_limits(fd, aircraft)
     n_up, n_lo = nz_limits(fd, aircraft, airborne)
     limits = (g_up, g_lo, b_h, b_all, p_up, p_lo, n_up, n_lo)
