@@ -1,0 +1,98 @@
+"""Mode ``xplane``: X-Plane flies, and its state arrives over UDP as AircraftState.
+
+RREF subscriptions are the default (version-robust, reference §2); DATA output is read
+instead with ``mode: data``. Each field is stamped with its receive time from the
+injected clock, so AircraftState.quality marks a field that stopped arriving as OLD.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import structlog
+
+from tactile_hil.model import AircraftState
+from tactile_hil.sim.xplane.assemble import StateAssembler
+from tactile_hil.sim.xplane.codec import DataPacket, FromXPlane, RrefReply, encode_rref_request
+from tactile_hil.sim.xplane.link import LinkStats, Subscription, XPlaneConfig, XPlaneLink
+from tactile_hil.sim.xplane.versions import VersionMap, load_version_map, map_name
+
+log = structlog.get_logger(__name__)
+
+VERSION_INDEX = 0  # RREF index of sim/version/xplane_internal_version
+FIRST_FIELD_INDEX = 1
+DEFAULT_MAJOR = 12  # map used until the version is known (DATA mode without a beacon)
+
+Publish = Callable[[AircraftState], None]
+
+
+class XPlaneSource:
+    """Reads X-Plane's state; ``run(publish)`` calls ``publish`` for every packet that
+    carried state. ``clock`` gives the daemon's monotonic time in seconds (the loop's
+    ``time`` by default). Raises ConfigError at construction for a broken map file."""
+
+    def __init__(self, cfg: XPlaneConfig, clock: Callable[[], float] | None = None) -> None:
+        self.cfg = cfg
+        self._maps: dict[str, VersionMap] = {}
+        self._fixed = cfg.version != "auto"
+        self._major = int(cfg.version) if self._fixed else DEFAULT_MAJOR
+        self.vmap = self._map(self._major)
+        self._asm = StateAssembler(self.vmap, FIRST_FIELD_INDEX)
+        self._publish: Publish | None = None
+        # Until the version is known, ask for it once a second (reference §4: detect
+        # XP12 by sim/version/xplane_internal_version >= 120000).
+        self._version_subscription = (VERSION_INDEX, self.vmap.version_dataref, 1)
+        self.link = XPlaneLink(cfg, self._subscriptions, self._on_packet, clock)
+
+    @property
+    def stats(self) -> LinkStats:
+        return self.link.stats
+
+    def _map(self, major: int) -> VersionMap:
+        name = map_name(major)
+        if name not in self._maps:
+            self._maps[name] = load_version_map(name)
+        return self._maps[name]
+
+    def _subscriptions(self) -> Sequence[Subscription]:
+        rate = self.cfg.rate_hz
+        subs = [(index, dataref, rate) for index, dataref in self._asm.subscriptions]
+        if not self._fixed and self.stats.xplane_version is None:
+            subs.append(self._version_subscription)
+        return subs
+
+    async def run(self, publish: Publish) -> None:
+        """Publish states until cancelled; unsubscribes from X-Plane on the way out."""
+        self._publish = publish
+        await self.link.run()
+
+    def _use_version(self, version: int) -> None:
+        if self.stats.xplane_version is None:
+            index, dataref, _ = self._version_subscription
+            self.link.send(encode_rref_request(0, index, dataref))  # known: stop asking
+        self.stats.xplane_version = version
+        major = version // 10000
+        if self._fixed or map_name(major) == map_name(self._major):
+            return
+        log.info("xplane_version_map", version=version, map=map_name(major))
+        self.link.unsubscribe()
+        self._major = major
+        self.vmap = self._map(major)
+        self._asm = StateAssembler(self.vmap, FIRST_FIELD_INDEX)
+
+    def _on_packet(self, pkt: FromXPlane, now_s: float) -> bool:
+        known = self.stats.xplane_version  # the link sets it from the beacon
+        if known is not None and not self._fixed and known // 10000 != self._major:
+            self._use_version(known)
+        if isinstance(pkt, RrefReply):
+            for index, value in pkt.values:
+                if index == VERSION_INDEX and known is None and value > 0:
+                    self._use_version(int(value))
+            taken = self._asm.apply_rref(pkt, now_s)
+        elif isinstance(pkt, DataPacket) and self.cfg.mode == "data":
+            taken = self._asm.apply_data(pkt, now_s)
+        else:
+            return False
+        if taken and self._publish is not None:
+            self._publish(self._asm.state(now_s))
+        return taken > 0
