@@ -75,14 +75,20 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     add_arguments(p)
     p.set_defaults(func=_cmd_explain)
 
-    for register in _feature_parsers():
-        register(sub)
+    from tactile_hil.record.cli import add_parsers as add_record_parsers
+
+    add_record_parsers(sub)
+    # These two own their option parsing (main() hands them the rest of the line); they
+    # are listed here for --help.
+    sub.add_parser("fake-tcu", help="the emulated TCU process (pty, TCP or XBee pair)")
+    sub.add_parser("fake-xplane", help="a test-harness X-Plane on loopback")
 
 
-def _feature_parsers() -> list[Callable[[argparse._SubParsersAction[argparse.ArgumentParser]], None]]:
-    from tactile_hil import service_cli
-
-    return [service_cli.add_parsers]
+# Sub-commands that are whole programs of their own: module path of their main(argv).
+PROGRAMS = {
+    "fake-tcu": "tactile_hil.fake_tcu.cli",
+    "fake-xplane": "tactile_hil.sim.xplane.fake",
+}
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -96,6 +102,12 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv and argv[0] in PROGRAMS:
+        import importlib
+
+        program: Callable[[list[str]], int] = importlib.import_module(PROGRAMS[argv[0]]).main
+        return program(argv[1:])
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -7,10 +7,12 @@ for the recording's wall stamps); everything it calls gets time as an argument.
 from __future__ import annotations
 
 import asyncio
+import os
 import signal
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TextIO
 
 import structlog
@@ -18,10 +20,13 @@ import structlog
 from tactile_hil.devices import TcuProcess, open_tcu
 from tactile_hil.logic.pipeline import Pipeline, build_pipeline
 from tactile_hil.model import AircraftState, Cue, TickRecord
+from tactile_hil.record.recorder import Recorder, flush_forever, run_path
+from tactile_hil.service.notify import Notifier, watchdog_forever
 from tactile_hil.settings import RunSettings
-from tactile_hil.sim.sides import SimSide, build_sim_side
 from tactile_hil.slot import LatestSlot
+from tactile_hil.sources import SimSide, build_sim_side
 from tactile_hil.tcu.link import TcuLink
+from tactile_hil.tcu.supervision import LinkState
 
 log = structlog.get_logger("tactile_hil.daemon")
 
@@ -29,6 +34,10 @@ log = structlog.get_logger("tactile_hil.daemon")
 # that a silent stream turns into the "no data" cue within sim_stale_s + this (< 0.5 s).
 LOGIC_IDLE_S = 0.05
 LIVE_PERIOD_S = 0.2
+# Telemetry and link state are sampled this often for the recording (TELEM comes at 50 Hz).
+MONITOR_PERIOD_S = 0.01
+# systemd's watchdog is fed only while the logic side has ticked this recently.
+HEALTHY_TICK_AGE_S = 2.0
 ALERT_CUES = (Cue.ALERT_VERTICAL, Cue.ALERT_SIDE, Cue.ALERT_ENVELOPE)
 
 
@@ -58,10 +67,21 @@ class Summary:
 class Daemon:
     """One run: owns the three sides and the stop signal."""
 
-    def __init__(self, settings: RunSettings, pipeline: Pipeline, sim: SimSide) -> None:
+    def __init__(
+        self,
+        settings: RunSettings,
+        pipeline: Pipeline,
+        sim: SimSide,
+        recorder: Recorder | None = None,
+        notifier: Notifier | None = None,
+    ) -> None:
         self.settings = settings
         self.pipeline = pipeline
         self.sim = sim
+        self.recorder = recorder
+        self.notifier = notifier or Notifier(None, None)
+        self.started_s = 0.0
+        self._last_tick_s = 0.0
         self.states: LatestSlot[AircraftState] = LatestSlot()
         self.ticks: LatestSlot[TickRecord] = LatestSlot()
         self.summary = Summary()
@@ -91,8 +111,41 @@ class Daemon:
             now = loop.time()
             rec = self.pipeline.step(state, now, time.time())
             link.submit(rec.frame)
+            self._last_tick_s = now
             self._count(rec)
             self.ticks.put(rec)
+            if self.recorder is not None:
+                self.recorder.record_tick(rec)
+
+    async def _monitor(self, link: TcuLink) -> None:
+        """Record each new telemetry frame and every link state change."""
+        seen_telem = 0
+        last_state = LinkState.DOWN
+        while True:
+            await asyncio.sleep(MONITOR_PERIOD_S)
+            stats = link.stats
+            tel = link.latest_telemetry
+            if stats.telemetry_received != seen_telem and tel is not None:
+                seen_telem = stats.telemetry_received
+                if self.recorder is not None:
+                    self.recorder.record_telemetry(self._sim_time(), tel)
+            state = link.state
+            if state is not last_state:
+                log.info("tcu_link", state=state.value, was=last_state.value)
+                if self.recorder is not None:
+                    self.recorder.record_event(
+                        self._sim_time(), f"link_{state.value}", {"was": last_state.value}
+                    )
+                last_state = state
+
+    def _sim_time(self) -> float:
+        rec = self.ticks.value
+        return rec.t_s if rec is not None else 0.0
+
+    def healthy(self) -> bool:
+        """The logic loop is turning (what systemd's watchdog keep-alive vouches for)."""
+        loop = asyncio.get_running_loop()
+        return loop.time() - self._last_tick_s < HEALTHY_TICK_AGE_S
 
     def _count(self, rec: TickRecord) -> None:
         s = self.summary
@@ -125,7 +178,7 @@ class Daemon:
 
     async def run(self, link: TcuLink, live: TextIO | None) -> Summary:
         loop = asyncio.get_running_loop()
-        started = loop.time()
+        started = self.started_s = self._last_tick_s = loop.time()
         self.link = link
         for sig in (signal.SIGINT, signal.SIGTERM):
             loop.add_signal_handler(sig, self.request_stop, signal.Signals(sig).name)
@@ -136,12 +189,18 @@ class Daemon:
                     tg.create_task(self._sim_side(), name="sim-side"),
                     tg.create_task(self._logic_side(link), name="logic-side"),
                 ]
+                workers.append(tg.create_task(self._monitor(link), name="monitor"))
+                workers.append(tg.create_task(watchdog_forever(self.notifier, self.healthy)))
+                if self.recorder is not None:
+                    workers.append(tg.create_task(flush_forever(self.recorder), name="flush"))
                 if live is not None:
                     workers.append(tg.create_task(self._live_view(live, link), name="live"))
+                self.notifier.ready(f"flying {self.settings.aircraft}")
                 stop = tg.create_task(self._stop.wait(), name="stop")
                 await asyncio.wait([stop, link_task], return_when=asyncio.FIRST_COMPLETED)
                 for task in workers:
                     task.cancel()
+                self.notifier.stopping()
                 # Motors off before anything closes (the brief: SIGINT/SIGTERM -> all-off).
                 await link.close()
                 link_task.cancel()
@@ -154,17 +213,46 @@ class Daemon:
         return self.summary
 
 
+def default_record_dir() -> Path:
+    """State folder: $STATE_DIRECTORY (systemd), else $XDG_STATE_HOME/tactile-hil.
+
+    Recordings go to its runs/ subfolder unless ``record_dir`` names another folder.
+    """
+    state = os.environ.get("STATE_DIRECTORY")
+    if state:
+        return Path(state.split(":")[0])
+    xdg = os.environ.get("XDG_STATE_HOME") or str(Path.home() / ".local" / "state")
+    return Path(xdg) / "tactile-hil"
+
+
+def open_recorder(settings: RunSettings) -> Recorder:
+    started = time.time()
+    default = run_path(default_record_dir(), started, settings.aircraft)
+    path = default if settings.record_dir is None else settings.record_dir / default.name
+    meta = {
+        "aircraft": settings.aircraft,
+        "scenario": settings.scenario if settings.source != "xplane" else "",
+        "source": settings.source,
+        "config": settings.model_dump(mode="json"),
+        "started_wall_s": started,
+    }
+    return Recorder.open(path, meta)
+
+
 async def run_daemon(settings: RunSettings, live: TextIO | None) -> Summary:
     """Build everything (config errors surface before anything starts), then fly."""
     pipeline = build_pipeline(settings)
     sim = build_sim_side(settings)
+    recorder = open_recorder(settings)
+    log.info("recording", path=str(recorder.path))
     tcu: TcuProcess = await open_tcu(settings.tcu)
     try:
         link = TcuLink(tcu.url, command_rate_hz=settings.command_rate_hz)
-        daemon = Daemon(settings, pipeline, sim)
+        daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env())
         return await daemon.run(link, live)
     finally:
         await tcu.stop()
+        recorder.close()
 
 
 def run_foreground(settings: RunSettings, *, log_level: str = "info") -> int:

@@ -102,7 +102,9 @@ def explain(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _num(value: Any, spec: str = ".3f") -> str:
-    return format(value, spec) if isinstance(value, int | float) else str(value)
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return str(value)
+    return format(value, spec)
 
 
 def text_lines(result: dict[str, Any]) -> list[str]:
@@ -122,7 +124,7 @@ def text_lines(result: dict[str, Any]) -> list[str]:
                 "nx_g",
                 "height_agl_m",
             )
-        )  # fmt: skip
+        )
     ]
     lines.append("limits: value / limit / margin / proximity")
     for lim in result["limits"]:

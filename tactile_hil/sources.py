@@ -43,7 +43,9 @@ class JsbsimSide:
         from tactile_hil.sim.jsbsim_source import JsbsimFlight
         from tactile_hil.sim.scenario import load_scenario
 
-        self.flight = JsbsimFlight(load_aircraft(settings.aircraft), load_scenario(settings.scenario))
+        self.flight = JsbsimFlight(
+            load_aircraft(settings.aircraft), load_scenario(settings.scenario)
+        )
         self.speed = settings.speed
         self.tick_s = 1.0 / settings.tick_rate_hz
         self._rate = 0.0

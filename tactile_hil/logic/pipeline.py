@@ -12,9 +12,11 @@ from dataclasses import dataclass
 
 from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
 from tactile_hil.logic.envelope import evaluate_envelope
-from tactile_hil.logic.flc import CompiledFlc, load_flc
+from tactile_hil.logic.flc.compiled import CompiledFlc
+from tactile_hil.logic.flc.definition import load_flc
 from tactile_hil.logic.flightdata import FlightDataTracker
-from tactile_hil.logic.patterns import Layout, load_layout, make_frame, no_data_frame
+from tactile_hil.logic.layout import Layout, load_layout
+from tactile_hil.logic.patterns import make_frame, no_data_frame
 from tactile_hil.model import (
     AircraftState,
     EnvelopeStatus,
