@@ -1,0 +1,224 @@
+"""A JSON-lines control protocol over a unix stream socket (``tactile-hil start/stop/status``).
+
+Each request is one line, a JSON object ``{"command": NAME, "args": {...}}``; each reply is
+one line, ``{"ok": true, "result": {...}}`` or ``{"ok": false, "error": {"type": T,
+"message": M}}``. A connection may carry several requests in turn. The server dispatches to
+``handlers[NAME](args)``; a handler's exception becomes an error reply and a log line and
+never stops the server or the other connections.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import json
+import os
+import socket
+from collections.abc import Awaitable, Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import structlog
+
+from tactile_hil.errors import TactileHilError, TransportUnavailable
+
+log = structlog.get_logger(__name__)
+
+Handler = Callable[[dict[str, Any]], Awaitable[dict[str, Any]]]
+MAX_LINE = 64 * 1024  # a status reply is a few kB; anything larger is a mistake
+DEFAULT_TIMEOUT_S = 5.0
+
+
+class ControlError(TactileHilError):
+    """The daemon answered a control request with an error."""
+
+    def __init__(self, command: str, kind: str, message: str) -> None:
+        self.command = command
+        self.kind = kind
+        super().__init__(f"{command}: {kind}: {message}")
+
+
+@dataclass(frozen=True, slots=True)
+class ControlStats:
+    connections: int
+    requests: int
+    errors: int  # error replies: bad requests, unknown commands, failed handlers
+
+
+def encode_request(command: str, args: Mapping[str, Any]) -> bytes:
+    return json.dumps({"command": command, "args": dict(args)}).encode() + b"\n"
+
+
+def decode_reply(command: str, line: bytes) -> dict[str, Any]:
+    """The result of a reply line. Raises ControlError for an error reply or a bad line."""
+    try:
+        reply = json.loads(line)
+    except ValueError as exc:
+        raise ControlError(command, "bad_reply", f"not JSON: {line[:80]!r}") from exc
+    if not isinstance(reply, dict):
+        raise ControlError(command, "bad_reply", f"not an object: {line[:80]!r}")
+    if not reply.get("ok"):
+        error = reply.get("error") or {}
+        raise ControlError(command, str(error.get("type")), str(error.get("message")))
+    result = reply.get("result", {})
+    return result if isinstance(result, dict) else {"value": result}
+
+
+def _error(kind: str, message: str) -> dict[str, Any]:
+    return {"ok": False, "error": {"type": kind, "message": message}}
+
+
+class ControlServer:
+    """Serves ``handlers`` on the unix socket ``path`` (mode 0600) until :meth:`close`."""
+
+    def __init__(self, path: Path, handlers: Mapping[str, Handler]) -> None:
+        self.path = path
+        self._handlers = dict(handlers)
+        self._server: asyncio.Server | None = None
+        self._clients: set[asyncio.Task[None]] = set()
+        self._connections = 0
+        self._requests = 0
+        self._errors = 0
+
+    @property
+    def stats(self) -> ControlStats:
+        return ControlStats(self._connections, self._requests, self._errors)
+
+    async def start(self) -> None:
+        """Listen. A socket file left at ``path`` by a dead daemon is replaced.
+
+        Call it only while holding the pidfile, which proves no live daemon owns the socket.
+        Raises OSError if the socket cannot be bound.
+        """
+        with contextlib.suppress(FileNotFoundError):
+            self.path.unlink()
+        self._server = await asyncio.start_unix_server(self._serve, self.path, limit=MAX_LINE)
+        os.chmod(self.path, 0o600)
+
+    async def close(self) -> None:
+        """Stop listening, end open connections, remove the socket file. Idempotent."""
+        if self._server is not None:
+            self._server.close()
+            for task in list(self._clients):
+                task.cancel()
+            await asyncio.gather(*self._clients, return_exceptions=True)
+            await self._server.wait_closed()
+            self._server = None
+            with contextlib.suppress(FileNotFoundError):
+                self.path.unlink()
+
+    async def __aenter__(self) -> ControlServer:
+        await self.start()
+        return self
+
+    async def __aexit__(self, *exc_info: object) -> None:
+        await self.close()
+
+    async def _serve(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
+        task = asyncio.current_task()
+        assert task is not None
+        self._clients.add(task)
+        self._connections += 1
+        try:
+            while True:
+                try:
+                    line = await reader.readline()
+                except ValueError:  # longer than MAX_LINE: the stream cannot resync
+                    self._errors += 1
+                    writer.write(self._encode(_error("bad_request", f"line over {MAX_LINE} B")))
+                    await writer.drain()
+                    return
+                if not line:
+                    return
+                writer.write(self._encode(await self._dispatch(line)))
+                await writer.drain()
+        except (ConnectionError, asyncio.IncompleteReadError):
+            return  # the client went away mid-request
+        finally:
+            self._clients.discard(task)
+            writer.close()
+            with contextlib.suppress(ConnectionError):
+                await writer.wait_closed()
+
+    async def _dispatch(self, line: bytes) -> dict[str, Any]:
+        self._requests += 1
+        try:
+            request = json.loads(line)
+        except ValueError as exc:
+            self._errors += 1
+            return _error("bad_request", f"not JSON: {exc}")
+        command = request.get("command") if isinstance(request, dict) else None
+        args = request.get("args", {}) if isinstance(request, dict) else None
+        if not isinstance(command, str) or not isinstance(args, dict):
+            self._errors += 1
+            return _error("bad_request", 'expected {"command": str, "args": {...}}')
+        handler = self._handlers.get(command)
+        if handler is None:
+            self._errors += 1
+            known = ", ".join(sorted(self._handlers))
+            return _error("unknown_command", f"{command!r}; known: {known}")
+        try:
+            result = await handler(args)
+        except asyncio.CancelledError:
+            raise
+        except Exception as exc:
+            self._errors += 1
+            log.exception("control.handler_failed", command=command)
+            return _error(type(exc).__name__, str(exc))
+        return {"ok": True, "result": result}
+
+    def _encode(self, reply: dict[str, Any]) -> bytes:
+        try:
+            return json.dumps(reply, default=str).encode() + b"\n"
+        except ValueError as exc:  # e.g. a circular result: still answer
+            self._errors += 1
+            return json.dumps(_error("bad_result", str(exc))).encode() + b"\n"
+
+
+async def control_request(
+    path: Path, command: str, *, timeout_s: float = DEFAULT_TIMEOUT_S, **args: Any
+) -> dict[str, Any]:
+    """Send one request to the daemon at ``path``; return the result.
+
+    Raises TransportUnavailable if no daemon listens there (or it does not answer within
+    ``timeout_s``), ControlError if it answers with an error.
+    """
+    try:
+        async with asyncio.timeout(timeout_s):
+            reader, writer = await asyncio.open_unix_connection(path, limit=MAX_LINE)
+            try:
+                writer.write(encode_request(command, args))
+                await writer.drain()
+                line = await reader.readline()
+            finally:
+                writer.close()
+                with contextlib.suppress(ConnectionError):
+                    await writer.wait_closed()
+    except (OSError, TimeoutError) as exc:
+        raise TransportUnavailable(f"no tactile-hil daemon at {path}: {exc}") from exc
+    if not line:
+        raise TransportUnavailable(f"the daemon at {path} closed without a reply")
+    return decode_reply(command, line)
+
+
+def control_request_sync(
+    path: Path, command: str, *, timeout_s: float = DEFAULT_TIMEOUT_S, **args: Any
+) -> dict[str, Any]:
+    """:func:`control_request` for code without an event loop (the CLI); blocking sockets."""
+    buf = b""
+    try:
+        with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as sock:
+            sock.settimeout(timeout_s)
+            sock.connect(str(path))
+            sock.sendall(encode_request(command, args))
+            while not buf.endswith(b"\n") and len(buf) <= MAX_LINE:
+                chunk = sock.recv(4096)
+                if not chunk:
+                    break
+                buf += chunk
+    except OSError as exc:  # includes socket.timeout
+        raise TransportUnavailable(f"no tactile-hil daemon at {path}: {exc}") from exc
+    if not buf:
+        raise TransportUnavailable(f"the daemon at {path} closed without a reply")
+    return decode_reply(command, buf)

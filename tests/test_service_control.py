@@ -1,0 +1,146 @@
+"""The JSON-lines control protocol over real unix sockets."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import shutil
+import socket
+import stat
+import tempfile
+from collections.abc import AsyncIterator, Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from tactile_hil.errors import TransportUnavailable
+from tactile_hil.service.control import MAX_LINE
+from tactile_hil.service.runtime import (
+    ControlError,
+    ControlServer,
+    control_request,
+    control_request_sync,
+)
+
+
+@pytest.fixture
+def sock_path() -> Iterator[Path]:
+    # Short: a unix socket path must fit in 108 bytes, pytest's tmp_path may not.
+    where = Path(tempfile.mkdtemp(prefix="ctl-", dir="/tmp"))
+    yield where / "control.sock"
+    shutil.rmtree(where, ignore_errors=True)
+
+
+async def _status(args: dict[str, Any]) -> dict[str, Any]:
+    return {"state": "flying", "echo": args}
+
+
+async def _broken(args: dict[str, Any]) -> dict[str, Any]:
+    raise RuntimeError("the link is gone")
+
+
+async def _slow(args: dict[str, Any]) -> dict[str, Any]:
+    await asyncio.sleep(3600)
+    return {}
+
+
+@pytest.fixture
+async def server(sock_path: Path) -> AsyncIterator[ControlServer]:
+    handlers = {"status": _status, "broken": _broken, "slow": _slow}
+    async with ControlServer(sock_path, handlers) as srv:
+        yield srv
+
+
+async def test_request_and_reply(server: ControlServer) -> None:
+    assert await control_request(server.path, "status") == {"state": "flying", "echo": {}}
+    reply = await control_request(server.path, "status", verbose=True, n=3)
+    assert reply["echo"] == {"verbose": True, "n": 3}
+    assert stat.S_IMODE(server.path.stat().st_mode) == 0o600
+
+
+async def test_sync_client(server: ControlServer) -> None:
+    reply = await asyncio.to_thread(control_request_sync, server.path, "status", x=1)
+    assert reply == {"state": "flying", "echo": {"x": 1}}
+    with pytest.raises(ControlError, match="unknown_command"):
+        await asyncio.to_thread(control_request_sync, server.path, "fly")
+
+
+async def test_a_failing_handler_is_an_error_reply_not_a_dead_server(server: ControlServer) -> None:
+    with pytest.raises(ControlError) as caught:
+        await control_request(server.path, "broken")
+    assert caught.value.kind == "RuntimeError" and "link is gone" in str(caught.value)
+    assert (await control_request(server.path, "status"))["state"] == "flying"
+    with pytest.raises(ControlError, match="known: broken, slow, status"):
+        await control_request(server.path, "fly")
+    assert server.stats.errors == 2 and server.stats.requests == 3
+
+
+async def test_several_requests_and_bad_lines_on_one_connection(server: ControlServer) -> None:
+    reader, writer = await asyncio.open_unix_connection(server.path)
+    try:
+        for raw in (b"not json\n", b"[1, 2]\n", b'{"command": "status", "args": {}}\n'):
+            writer.write(raw)
+        await writer.drain()
+        replies = [json.loads(await reader.readline()) for _ in range(3)]
+    finally:
+        writer.close()
+        await writer.wait_closed()
+    assert [r["ok"] for r in replies] == [False, False, True]
+    assert replies[0]["error"]["type"] == "bad_request"
+    assert replies[2]["result"]["state"] == "flying"
+
+
+async def test_an_oversized_line_is_refused_and_closed(server: ControlServer) -> None:
+    reader, writer = await asyncio.open_unix_connection(server.path)
+    writer.write(b"x" * (MAX_LINE + 10) + b"\n")
+    await writer.drain()
+    reply = json.loads(await reader.readline())
+    assert reply["error"]["type"] == "bad_request"
+    assert await reader.read() == b""  # the server closed the connection
+    writer.close()
+    await writer.wait_closed()
+    assert (await control_request(server.path, "status"))["state"] == "flying"
+
+
+async def test_close_ends_open_connections_and_removes_the_socket(sock_path: Path) -> None:
+    srv = ControlServer(sock_path, {"slow": _slow})
+    await srv.start()
+    idle_reader, idle_writer = await asyncio.open_unix_connection(sock_path)
+    pending = asyncio.create_task(control_request(sock_path, "slow", timeout_s=60))
+    while srv.stats.requests < 1:  # the slow handler is running
+        await asyncio.sleep(0.001)
+    await srv.close()
+    assert await idle_reader.read() == b""
+    with pytest.raises(TransportUnavailable):
+        await pending  # closed without a reply
+    assert not sock_path.exists()
+    idle_writer.close()
+    others = {t for t in asyncio.all_tasks() if t is not asyncio.current_task()}
+    assert not others, others  # the server owned its tasks and ended them
+    await srv.close()  # idempotent
+
+
+async def test_a_stale_socket_file_is_replaced(sock_path: Path) -> None:
+    dead = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    dead.bind(str(sock_path))
+    dead.close()  # the file stays, nobody listens: a crashed daemon's leftover
+    with pytest.raises(TransportUnavailable):
+        await control_request(sock_path, "status")
+    async with ControlServer(sock_path, {"status": _status}):
+        assert (await control_request(sock_path, "status"))["state"] == "flying"
+
+
+async def test_no_daemon(sock_path: Path) -> None:
+    with pytest.raises(TransportUnavailable, match="no tactile-hil daemon"):
+        await control_request(sock_path, "status")
+    with pytest.raises(TransportUnavailable):
+        control_request_sync(sock_path, "status")
+
+
+async def test_a_silent_daemon_times_out(sock_path: Path) -> None:
+    async with ControlServer(sock_path, {"slow": _slow}):
+        with pytest.raises(TransportUnavailable):
+            await control_request(sock_path, "slow", timeout_s=0.05)
+        with pytest.raises(TransportUnavailable):
+            await asyncio.to_thread(control_request_sync, sock_path, "slow", timeout_s=0.05)
