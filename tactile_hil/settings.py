@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 from pydantic import Field, ValidationError
 
-from tactile_hil.config.loader import StrictModel, key_path, load_model
+from tactile_hil.config.loader import StrictModel, describe_validation_error, load_model
 from tactile_hil.errors import ConfigError
 
 Source = Literal["jsbsim", "xplane", "jsbsim+xplane"]
@@ -72,8 +72,7 @@ def resolve_settings(
     try:
         return RunSettings.model_validate(merged)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        key = key_path(tuple(first["loc"]))
+        key, reason = describe_validation_error(exc)
         origin = (
             "command line"
             if key in cli and cli[key] is not None
@@ -81,4 +80,4 @@ def resolve_settings(
             if key in env_values
             else str(config_file)
         )
-        raise ConfigError(origin, key, first["msg"]) from exc
+        raise ConfigError(origin, key, reason) from exc

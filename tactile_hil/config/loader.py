@@ -9,6 +9,7 @@ mistake reads the same way::
 
 from __future__ import annotations
 
+import difflib
 import os
 from pathlib import Path
 from typing import Any, TypeVar
@@ -74,8 +75,27 @@ def load_model(path: Path, model: type[M], overrides: dict[str, Any] | None = No
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        first = exc.errors()[0]
-        reason = first["msg"]
-        if first["type"] == "extra_forbidden":
-            reason = "unknown key (check the spelling against config/example.yaml)"
-        raise ConfigError(str(path), key_path(tuple(first["loc"])), reason) from exc
+        key, reason = describe_validation_error(exc)
+        raise ConfigError(str(path), key, reason) from exc
+
+
+def describe_validation_error(exc: ValidationError) -> tuple[str, str]:
+    """The key path and reason of the error a user should fix first.
+
+    A misspelt key shows up twice: as an unknown key and as a missing required one. The
+    unknown key is the root cause, so it is reported, with the missing one as a hint.
+    """
+    errors = exc.errors()
+    unknown = [e for e in errors if e["type"] == "extra_forbidden"]
+    if not unknown:
+        return key_path(tuple(errors[0]["loc"])), errors[0]["msg"]
+    first = unknown[0]
+    parent = tuple(first["loc"][:-1])
+    missing = [
+        str(e["loc"][-1])
+        for e in errors
+        if e["type"] == "missing" and tuple(e["loc"][:-1]) == parent
+    ]
+    match = difflib.get_close_matches(str(first["loc"][-1]), missing, n=1)
+    hint = f"; did you mean {match[0]!r}?" if match else " (check the spelling)"
+    return key_path(tuple(first["loc"])), "unknown key" + hint
