@@ -8,11 +8,7 @@ the caller paces it (real time, ``--speed N`` or as fast as possible).
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import tempfile
-from collections.abc import Iterator
 
 import jsbsim
 
@@ -61,25 +57,6 @@ def _quiet_fdm() -> jsbsim.FGFDMExec:
     return fdm
 
 
-@contextlib.contextmanager
-def _captured_console(sink: list[str]) -> Iterator[None]:
-    """Capture what JSBSim's C++ code prints to fd 1 and 2 (its trim reports ignore the
-    debug level) into ``sink``. Used only around the start-up trim, never per step."""
-    with tempfile.TemporaryFile(mode="w+b") as tmp:
-        saved = [os.dup(1), os.dup(2)]
-        try:
-            os.dup2(tmp.fileno(), 1)
-            os.dup2(tmp.fileno(), 2)
-            yield
-        finally:
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in saved:
-                os.close(fd)
-            tmp.seek(0)
-            sink.append(tmp.read().decode("utf-8", "replace"))
-
-
 class JsbsimFlight:
     """One JSBSim flight of ``aircraft`` along ``scenario``, stepped at ``dt_s``.
 
@@ -120,17 +97,16 @@ class JsbsimFlight:
         fdm["propulsion/set-running"] = -1
         fdm["fcs/mixture-cmd-norm"] = 1.0
         fdm["fcs/throttle-cmd-norm"] = init.throttle
-        report: list[str] = []
+        # A failed trim is the one thing JSBSim prints whatever its debug level (a line
+        # naming the axis it could not trim); the ConfigError below says what to change.
         try:
-            with _captured_console(report):
-                fdm["simulation/do_simple_trim"] = 1  # full trim: all six accelerations zeroed
+            fdm["simulation/do_simple_trim"] = 1  # full trim: all six accelerations zeroed
         except jsbsim.TrimFailureError as exc:
-            detail = " ".join(line.strip() for line in "".join(report).splitlines()[:3])
             raise ConfigError(
                 where,
                 "initial",
                 f"JSBSim cannot trim {aircraft.jsbsim_model} at {self.initial_ias_kt:.0f} kt, "
-                f"{alt_msl_m:.0f} m ({detail}): choose another initial ias_kt or altitude",
+                f"{alt_msl_m:.0f} m: choose another initial ias_kt or altitude",
             ) from exc
         self._t0_s = float(fdm["simulation/sim-time-sec"])
         self._memory = PilotMemory(throttle_int=float(fdm["fcs/throttle-cmd-norm"]))
