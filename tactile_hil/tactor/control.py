@@ -39,10 +39,10 @@ PAPER_KP = 354.0  # 1/s, section 3.2 of the paper
 PAPER_KI = 31343.0  # 1/s², section 3.2 of the paper
 # Switch-hold's bound on k_p × measurement age (rad): a loop delay d costs about k_p d rad
 # of the 76° phase margin at crossover (≈ k_p); 0.35 rad (20°) keeps about 56°. With the
-# integral gain scaled by scale**1.5, this pair was the best of the sweep in
+# integral gain scaled by scale^1.5, this pair was the best of the sweep in
 # docs/tactor-control.md (marks 1/4/8, seven parameter-error cases).
 AGE_MARGIN = 0.35
-KI_SCALE_POWER = 1.5
+KI_SCALE_POWER = 1.5  # documents scale * sqrt(scale) in _switch_hold
 
 
 def controller_id(controller: int | str) -> int:
@@ -146,23 +146,6 @@ def law_step(
     return v, LawState(integ, hold, target, v, omega_hat)
 
 
-def _estimate(
-    k: LawConstants, measured: FloatArray, age_s: FloatArray, state: LawState
-) -> FloatArray:
-    """Switch-hold's speed now, rad/s: the measurement carried over its age by the model.
-
-    The model speed the previous voltage tends to is ω_∞ = G (V − V_c); a measurement y that
-    is ``age`` old becomes y + (age/τ)(ω_∞ − y) (first order in age/τ). Without a measurement
-    (fewer than two edges yet, or none for 100 ms) the model alone predicts one period ahead
-    from the previous estimate: a ω̂ + (1 − a) ω_∞, never below 0.
-    """
-    omega_inf = (state.drive_v - k.v_friction_v) / k.inv_gain_v_s_per_rad
-    carried = measured + age_s / k.tau_s * (omega_inf - measured)
-    predicted = np.maximum(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
-    result: FloatArray = np.where(measured > 0.0, carried, predicted)
-    return result
-
-
 def _switch_hold(
     kp: float,
     ki: float,
@@ -175,13 +158,18 @@ def _switch_hold(
 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Switch + hold: the time-optimal switch, then PI around the model (docs/tactor-control.md).
 
-    Switching: the one-period deadbeat voltage that lands the estimate ω̂ on the target at
-    the next update, V_db = ((ω_ref − a ω̂)/(1 − a))/G + V_c + V_i, applied clamped; far from
-    the target that is full supply (or 0 V, a short brake): the minimum-time transient.
-    As soon as V_db is inside the supply range, the law holds:
+    Estimate ω̂: the model speed of the previous voltage is ω_∞ = G (V − V_c); a measurement
+    y that is ``age`` old is carried to now as y + (age/τ)(ω_∞ − y) (first order in age/τ);
+    without one (fewer than two edges yet, or none for 100 ms) the model alone predicts one
+    period ahead, max(a ω̂ + (1 − a) ω_∞, 0).
 
-        V = V_ss(ω_ref) + V_i + K_v e,   V_i += K_i,v e dt  (unless the output saturates in
-        the direction of e: conditional integration), e = ω_ref − ω_fb,
+    Switching: the one-period deadbeat voltage that lands ω̂ on the target at the next update,
+    V_db = ((ω_ref − a ω̂)/(1 − a))/G + V_c + V_i, applied clamped; far from the target that
+    is full supply (or 0 V, a short brake): the minimum-time transient. As soon as V_db is
+    inside the supply range, the law holds:
+
+        V = V_ss(ω_ref) + V_i + K_v e,   V_i += K_i,v e dt  (not while V is saturated:
+        conditional integration), e = ω_ref − y (ω̂ while there is no measurement),
 
     with K_v = (τ k_p − 1)/G and K_i,v = τ k_i/G, which is eq 10 with its integral started
     bumplessly. V_i (volts) is the learned model correction, kept across pulses. The gains
@@ -189,20 +177,23 @@ def _switch_hold(
     sparse encoder slows the trimming loop instead of making it oscillate.
     Returns the voltage (unclamped), V_i, the hold flag and the estimate ω̂.
     """
-    omega_hat = _estimate(k, measured, age_s, state)
-    feedback = np.where(measured > 0.0, measured, omega_hat)
-    scale = np.minimum(1.0, AGE_MARGIN / np.maximum(kp * age_s, 1e-9))
-    k_v = np.maximum(k.tau_s * kp * scale - 1.0, 0.0) * k.inv_gain_v_s_per_rad
-    k_iv = k.tau_s * ki * scale**KI_SCALE_POWER * k.inv_gain_v_s_per_rad
-    v_ss = target * k.inv_gain_v_s_per_rad + k.v_friction_v
-    err = target - feedback
-    v_hold = v_ss + state.integ + k_v * err
-    winding = ((v_hold >= k.v_max_v) & (err > 0.0)) | ((v_hold <= 0.0) & (err < 0.0))
+    valid = measured > 0.0
+    inv_g = k.inv_gain_v_s_per_rad
+    omega_inf = (state.drive_v - k.v_friction_v) * (1.0 / inv_g)
+    carried = measured + age_s * (1.0 / k.tau_s) * (omega_inf - measured)
+    predicted = np.maximum(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
+    omega_hat = np.where(valid, carried, predicted)
+    err = target - np.where(valid, measured, omega_hat)
+    scale = np.minimum(AGE_MARGIN / np.maximum(kp * age_s, 1e-9), 1.0)
+    k_v = np.maximum(k.tau_s * kp * scale - 1.0, 0.0) * inv_g
+    k_iv_dt = (k.tau_s * ki * inv_g * k.dt_s) * (scale * np.sqrt(scale))
+    v_hold = target * inv_g + (k.v_friction_v + state.integ) + k_v * err
     holding = (state.hold > 0.0) & (target == state.ref_rad_s)
-    step = np.where(holding & ~winding, k_iv * err * k.dt_s, 0.0)
-    v_db = (target - k.decay * omega_hat) / (1.0 - k.decay) * k.inv_gain_v_s_per_rad
+    integrate = holding & (v_hold > 0.0) & (v_hold < k.v_max_v)
+    step = k_iv_dt * err * integrate
+    v_db = (target - k.decay * omega_hat) * (inv_g / (1.0 - k.decay))
     v_db += k.v_friction_v + state.integ
     reachable = (v_db >= 0.0) & (v_db <= k.v_max_v)
     v = np.where(holding, v_hold + step, v_db)
-    hold = np.where(on & (holding | reachable), 1.0, 0.0)
+    hold = (on & (holding | reachable)) * 1.0
     return v, state.integ + step, hold, omega_hat

@@ -17,7 +17,6 @@ Edges are located on the plant's substep grid by linear interpolation of θ (err
 from __future__ import annotations
 
 import numpy as np
-import numpy.typing as npt
 
 from tactile_hil.tactor.plant import TWO_PI, FloatArray
 
@@ -35,27 +34,30 @@ class Encoder:
         self.timeout_us = timeout_s * 1e6
         self.last_edge_us = np.full(n, -np.inf)  # stamp of the newest edge
         self.period_us = np.full(n, np.inf)  # stamp difference of the two newest edges
-        self.edge_count: npt.NDArray[np.int64] = np.zeros(n, dtype=np.int64)
+        self.edge_count = np.zeros(n)  # edges seen (float: exact to 2^53)
+        self._per_rad = 1.0 / self.pitch_rad
         self._back = np.array([[0.0], [1.0]])  # offsets of the two newest marks, in marks
 
     def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
         """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart)."""
-        k = np.floor(theta_grid[[0, -1]] * (1.0 / self.pitch_rad))
-        new = (k[1] - k[0]).astype(np.int64)
+        k_first = np.floor(theta_grid[0] * self._per_rad)
+        k_last = np.floor(theta_grid[-1] * self._per_rad)
+        new = k_last - k_first
         if not new.any():
             return
         n = theta_grid.shape[1]
         # The newest mark passed and the one before it, located in one pass: row j of the
         # grid is the first at or past the mark, the edge lies between rows j-1 and j.
-        marks = (k[1] - self._back) * self.pitch_rad
+        marks = (k_last - self._back) * self.pitch_rad
         j = np.maximum((theta_grid[:, None, :] >= marks).argmax(axis=0), 1)
         flat = theta_grid.ravel()
         idx = j * n + np.arange(n)
         hi = flat[idx]
         lo = flat[idx - n]
-        span = hi - lo
-        span[span <= 0.0] = 1.0  # columns without an edge: any value, masked below
-        stamp_us = np.floor((start_s + (j - 1 + (marks - lo) / span) * step_s) * 1e6)
+        # Columns without an edge have hi = lo: the tiny term keeps the division finite and
+        # their (meaningless) stamps are masked below.
+        frac = (marks - lo) / (hi - lo + 1e-300)
+        stamp_us = np.floor(start_s * 1e6 + (j - 1 + frac) * (step_s * 1e6))
         moved = new >= 1
         prev = np.where(new >= 2, stamp_us[1], self.last_edge_us)
         self.period_us = np.where(moved, stamp_us[0] - prev, self.period_us)

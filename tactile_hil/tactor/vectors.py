@@ -1,4 +1,6 @@
-"""Reference vectors of the four controllers for the C firmware (tests/vectors/tactor-controller.json).
+"""Reference vectors of the four controllers for the C firmware.
+
+Written to tests/vectors/tactor-controller.json.
 
 Each case is a closed-loop run of one controller on the emulated tactor (parameter set A),
 recorded tick by tick: the inputs of :func:`tactile_hil.tactor.control.law_step` (target,
