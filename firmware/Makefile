@@ -1,0 +1,105 @@
+# TCU firmware: host unit tests (gcc + sanitizers) and cross-builds for the real STM32F103 board
+# and the QEMU mps2-an385 board. `make test all` is what the top-level Makefile runs.
+#   make test    host tests, fixed point and float builds of the controller
+#   make all     both ARM images, then their flash/RAM use
+#   make qemu    the QEMU image only (tactile_hil/firmware_runner.py calls this)
+#   make bench   cost of one 16-motor control update under QEMU -icount (README "Timing budget")
+
+TACTOR_SET ?= set-a
+ROOT := ..
+VECTORS := $(ROOT)/tests/vectors/tcu-frames.json
+TACTOR_YAML := $(ROOT)/config/tactors/$(TACTOR_SET).yaml
+PYTHON ?= python3
+B := build
+GEN := $(B)/gen
+
+WARN := -std=c11 -Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion
+INC := -Iapp -Ihal -Isim -I$(GEN)
+
+APP_SRC := app/cobs.c app/crc16.c app/protocol.c app/rhythm.c app/supervisor.c \
+           app/speed_est.c app/control.c app/tcu.c
+HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests/test_rhythm.c \
+                 tests/test_supervisor.c tests/test_tcu.c tests/test_control.c sim/sim_plant.c
+
+.PHONY: all test qemu stm32f103 bench size clean
+all: qemu size
+
+# --- generated headers -------------------------------------------------------------------
+$(GEN)/tcu_frames_vectors.h: $(VECTORS) tools/frames_to_c.py
+	@mkdir -p $(@D)
+	$(PYTHON) tools/frames_to_c.py $< $@
+
+$(GEN)/tactor_params.h: $(TACTOR_YAML) tools/tactor_yaml_to_c.py
+	@mkdir -p $(@D)
+	$(PYTHON) tools/tactor_yaml_to_c.py $< $@
+
+GEN_HDR := $(GEN)/tcu_frames_vectors.h $(GEN)/tactor_params.h
+
+# --- host tests --------------------------------------------------------------------------
+HOST_CC ?= gcc
+HOST_FLAGS := $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all $(INC) -Itests
+HOST_DEPS := $(APP_SRC) $(HOST_TEST_SRC) $(wildcard app/*.h hal/*.h sim/*.h tests/*.h) $(GEN_HDR)
+
+$(B)/host/test_fixed: $(HOST_DEPS)
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_FLAGS) -o $@ $(APP_SRC) $(HOST_TEST_SRC) -lm
+
+$(B)/host/test_float: $(HOST_DEPS)
+	@mkdir -p $(@D)
+	$(HOST_CC) $(HOST_FLAGS) -DCTL_FLOAT -o $@ $(APP_SRC) $(HOST_TEST_SRC) -lm
+
+test: $(B)/host/test_fixed $(B)/host/test_float
+	@echo "== host tests, Q16.16 controller"; ./$(B)/host/test_fixed
+	@echo "== host tests, float controller"; ./$(B)/host/test_float
+
+# --- ARM cross-builds --------------------------------------------------------------------
+CROSS ?= arm-none-eabi-
+ARM_CC := $(CROSS)gcc
+ARM_FLAGS := $(WARN) -mcpu=cortex-m3 -mthumb -mfloat-abi=soft -O2 -g \
+             -ffunction-sections -fdata-sections -ffreestanding $(INC) -Iboards/common
+ARM_LDFLAGS := -nostartfiles --specs=nano.specs --specs=nosys.specs -Wl,--gc-sections \
+               -Wl,--no-warn-rwx-segments
+COMMON_SRC := boards/common/startup.c boards/common/ring.c
+ARM_DEPS := $(APP_SRC) app/app_main.c $(COMMON_SRC) $(wildcard app/*.h hal/*.h sim/*.h \
+            boards/common/*.h boards/common/*.ld) $(GEN)/tactor_params.h
+
+QEMU_SRC := $(APP_SRC) app/app_main.c $(COMMON_SRC) boards/qemu/board.c boards/qemu/semihost.c \
+            sim/sim_plant.c
+$(B)/qemu/tcu.elf: $(QEMU_SRC) $(ARM_DEPS) $(wildcard boards/qemu/*)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_FLAGS) -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld \
+	    -Wl,-Map=$(@:.elf=.map) -o $@ $(QEMU_SRC) -lm
+
+STM32_SRC := $(APP_SRC) app/app_main.c $(COMMON_SRC) boards/stm32f103/board.c \
+             boards/stm32f103/clock.c boards/stm32f103/motors.c boards/stm32f103/uart.c
+$(B)/stm32f103/tcu.elf: $(STM32_SRC) $(ARM_DEPS) $(wildcard boards/stm32f103/*)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_FLAGS) -Iboards/stm32f103 $(ARM_LDFLAGS) -Tboards/stm32f103/memory.ld \
+	    -Wl,-Map=$(@:.elf=.map) -o $@ $(STM32_SRC)
+	$(CROSS)objcopy -O binary $@ $(@:.elf=.bin)
+
+# Benchmark images: the whole 16-motor update (tcu_control) in each number format.
+BENCH_SRC := $(APP_SRC) boards/common/startup.c boards/qemu/bench.c boards/qemu/semihost.c \
+             sim/sim_plant.c
+$(B)/qemu/bench_fixed.elf: $(BENCH_SRC) $(ARM_DEPS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_FLAGS) -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld -o $@ $(BENCH_SRC) -lm
+$(B)/qemu/bench_float.elf: $(BENCH_SRC) $(ARM_DEPS)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_FLAGS) -DCTL_FLOAT -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld \
+	    -o $@ $(BENCH_SRC) -lm
+
+qemu: $(B)/qemu/tcu.elf
+stm32f103: $(B)/stm32f103/tcu.elf
+
+size: $(B)/qemu/tcu.elf
+	@$(CROSS)size $^
+
+QEMU_BENCH = timeout 60 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial null \
+             -semihosting-config enable=on,target=native -icount shift=0 -kernel
+bench: $(B)/qemu/bench_fixed.elf $(B)/qemu/bench_float.elf
+	@echo "== Q16.16"; $(QEMU_BENCH) $(B)/qemu/bench_fixed.elf < /dev/null
+	@echo "== float"; $(QEMU_BENCH) $(B)/qemu/bench_float.elf < /dev/null
+
+clean:
+	rm -rf $(B)
