@@ -1,4 +1,5 @@
-"""One contract for the TCU link over every transport: in-process fake, pty, TCP.
+"""One contract for the TCU link over every transport: in-process fake, pty, TCP, and a
+pty behind an emulated XBee pair (small RF packets, so every TELEM arrives split).
 
 Each transport runs the real link against the real fake TCU (a subprocess for pty and
 TCP); the fake's JSON-lines log tells what the device actually received and did.
@@ -28,6 +29,7 @@ from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Connector, DataCallback, Port
+from tactile_hil.tcu.xbee_port import XBeeConnector
 
 FRAME = TactileFrame(0.0, (TactorCommand(150.0, 50, 0),) * 16, Cue.DISPLAY)
 PARAMS = p.Params(0, controller=2, kp_per_s=20.0, ki_per_s2=100.0)
@@ -49,18 +51,22 @@ class ProcTcu:
 
     @property
     def url(self) -> str:
-        return str(self.link_path) if self.mode == "pty" else f"socket://127.0.0.1:{self.port}"
+        if self.mode == "tcp":
+            return f"socket://127.0.0.1:{self.port}"
+        return ("xbee:" if self.mode == "xbee" else "") + str(self.link_path)
 
     async def start(self, *extra: str) -> None:
         wire = ["--pty", "--link", str(self.link_path)]
         if self.mode == "tcp":
             wire = ["--tcp", f"127.0.0.1:{self.port}"]
+        if self.mode == "xbee":
+            wire += ["--xbee", "--xbee-packet", "40", "--xbee-delay-ms", "5"]
         cmd = [sys.executable, "-m", "tactile_hil.fake_tcu", *wire, "--log", str(self.log_path)]
         cmd += ["--substeps", str(SUBSTEPS), *extra]
         self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
         assert self.proc.stdout is not None
         line = await asyncio.to_thread(self.proc.stdout.readline)
-        assert line.split()[0] == ("PTY" if self.mode == "pty" else "TCP"), line
+        assert line.split()[0] == ("TCP" if self.mode == "tcp" else "PTY"), line
 
     async def kill(self) -> None:
         if self.proc is not None:
@@ -103,7 +109,7 @@ class LocalTcu:
 Tcu = ProcTcu | LocalTcu
 
 
-@pytest.fixture(params=["in-process", "pty", "tcp"])
+@pytest.fixture(params=["in-process", "pty", "tcp", "xbee"])
 async def tcu(request: pytest.FixtureRequest, tmp_path: Path) -> AsyncIterator[Tcu]:
     dev: Tcu = LocalTcu() if request.param == "in-process" else ProcTcu(request.param, tmp_path)
     yield dev
@@ -224,11 +230,7 @@ class NoisyPort:
 
 async def test_garbage_on_the_line_both_ways(tcu: Tcu) -> None:
     await tcu.start("--corrupt", "0.3")
-    inner = tcu.connector()
-    if inner is None:
-        from tactile_hil.tcu.transport import serial_connector
-
-        inner = serial_connector(tcu.url)
+    inner = tcu.connector() or TcuLink(tcu.url).connector
 
     async def noisy(on_data: DataCallback) -> Port:
         return NoisyPort(await inner(on_data))
@@ -236,7 +238,13 @@ async def test_garbage_on_the_line_both_ways(tcu: Tcu) -> None:
     link = make_link(tcu, connector=noisy)
     async with running(link):
         await wait_until(lambda: link.stats.decoder.crc_errors + link.stats.decoder.resyncs >= 5)
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.rx_errors >= 5)
+        if isinstance(inner, XBeeConnector):
+            # Garbage between API frames never reaches the TCU (the module resyncs on
+            # 0x7E): commands keep being applied and acknowledged.
+            await wait_until(lambda: link.stats.frames_acked >= 20)
+            assert inner.stats.tx_frames >= 20 and inner.stats.rx_frames > 0
+        else:
+            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.rx_errors >= 5)
         acked = link.latest_telemetry
         assert acked is not None and acked.armed and acked.rx_frames >= 10
         # Garbage before a frame costs nothing thanks to the leading delimiter.
@@ -265,7 +273,7 @@ async def test_device_killed_and_restarted(tcu: Tcu) -> None:
     assert sum(1 for e in events if e["event"] == "params") == 2
 
 
-@pytest.mark.parametrize("mode", ["pty", "tcp"])
+@pytest.mark.parametrize("mode", ["pty", "tcp", "xbee"])
 async def test_port_vanishes_mid_flight_and_comes_back(mode: str, tmp_path: Path) -> None:
     tcu = ProcTcu(mode, tmp_path)
     await tcu.start("--disconnect-after", "0.6", "--down-for", "0.4")

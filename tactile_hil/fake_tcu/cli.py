@@ -17,6 +17,7 @@ from typing import TextIO
 from tactile_hil.fake_tcu.device import TcuDevice
 from tactile_hil.fake_tcu.runner import DeviceRunner, Faults
 from tactile_hil.fake_tcu.server import PtyWire, TcpWire
+from tactile_hil.fake_tcu.xbee_pair import XBeePair
 
 DIE_EXIT_CODE = 3
 
@@ -27,6 +28,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     wire.add_argument("--pty", action="store_true", help="serve on a new pty pair")
     wire.add_argument("--tcp", metavar="HOST:PORT", help="serve on TCP (port 0: any free port)")
     p.add_argument("--link", metavar="PATH", help="with --pty: keep a symlink to the slave here")
+    x = p.add_argument_group("emulated XBee pair (host module in API mode on the wire)")
+    x.add_argument("--xbee", action="store_true", help="put an emulated XBee pair in between")
+    x.add_argument("--xbee-ap", type=int, choices=(1, 2), default=2, help="host module AP")
+    x.add_argument("--xbee-loss", type=float, default=0.0, metavar="P", help="per air attempt")
+    x.add_argument("--xbee-delay-ms", type=float, default=10.0, help="one-way air delay")
+    x.add_argument("--xbee-packet", type=int, default=100, help="remote RF packet bytes, ≤ 100")
     p.add_argument("--log", metavar="FILE", help="JSON lines: every applied CMD_ALL and event")
     p.add_argument("--tactors", default="set-a", help="tactor parameter set (config/tactors)")
     p.add_argument("--marks-per-rev", type=int, default=None, help="encoder marks (0: ideal)")
@@ -74,17 +81,23 @@ async def _serve(args: argparse.Namespace, log: TextIO | None) -> int:
     if args.die_after is not None:
         loop.call_later(args.die_after, os._exit, DIE_EXIT_CODE)
 
+    pair = _make_pair(args)
+    receive = runner.receive if pair is None else lambda d: pair.from_host(d, loop.time())
     wire: PtyWire | TcpWire
     if args.pty:
-        wire = PtyWire(runner.receive, args.link)
+        wire = PtyWire(receive, args.link)
         _announce(f"PTY {wire.open()}")
     else:
         host, _, port = args.tcp.rpartition(":")
-        wire = TcpWire(runner.receive, host or "127.0.0.1", int(port))
+        wire = TcpWire(receive, host or "127.0.0.1", int(port))
         _announce(f"TCP {await wire.open()}")
-    runner.attach(wire.write)
 
     tasks = {asyncio.create_task(runner.run())}
+    if pair is None:
+        runner.attach(wire.write)
+    else:
+        runner.attach(lambda d: pair.from_device(d, loop.time()))
+        tasks.add(asyncio.create_task(_relay(pair, wire, runner)))
     if args.disconnect_after is not None:
         tasks.add(asyncio.create_task(_unplug(wire, args.disconnect_after, args.down_for)))
     try:
@@ -97,6 +110,30 @@ async def _serve(args: argparse.Namespace, log: TextIO | None) -> int:
                 await task
         await _close(wire)
     return 0
+
+
+def _make_pair(args: argparse.Namespace) -> XBeePair | None:
+    if not args.xbee:
+        return None
+    return XBeePair(
+        escaped=args.xbee_ap == 2,
+        loss=args.xbee_loss,
+        delay_s=args.xbee_delay_ms / 1000.0,
+        packet_bytes=args.xbee_packet,
+        seed=args.seed,
+    )
+
+
+async def _relay(pair: XBeePair, wire: PtyWire | TcpWire, runner: DeviceRunner) -> None:
+    """Move what the air delivered, every ms: API frames to the host, UART bytes to the TCU."""
+    loop = asyncio.get_running_loop()
+    while True:
+        to_host, to_device = pair.poll(loop.time())
+        if to_host:
+            wire.write(to_host)
+        if to_device:
+            runner.receive(to_device)
+        await asyncio.sleep(0.001)
 
 
 async def _close(wire: PtyWire | TcpWire) -> None:

@@ -19,8 +19,11 @@ from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu import supervision as sv
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Connector, Port, serial_connector
+from tactile_hil.tcu.xbee_port import XBeeConnector
 
 log = logging.getLogger(__name__)
+
+XBEE_PREFIX = "xbee:"  # "xbee:<pyserial url>": a local XBee module in API mode (AP=2)
 
 ARM_RETRY_S = 0.1  # a lost ARM is resent after this, once newer telemetry has arrived
 SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for the all-off frames to leave
@@ -52,7 +55,9 @@ class LinkStats:
 class TcuLink:
     """Link to one TCU at a pyserial ``url`` (device, pty path or socket://host:port).
 
-    ``connector`` replaces the URL-based serial connector (XBee, in-process fake).
+    ``xbee:<url>`` reaches the TCU through an XBee module at ``url`` (then ``connector`` is
+    an XBeeConnector with radio statistics, and a silent link is not reopened: the local
+    module is fine, the RF is out). ``connector`` replaces the URL-based one (in-process fake).
     ``params`` (its seq is ignored) is sent whenever the link comes up or the device resets.
     """
 
@@ -75,9 +80,12 @@ class TcuLink:
         self._period_s = 1.0 / command_rate_hz
         self._stale_after_s = stale_after_s
         self._frame_max_age_s = frame_max_age_s
-        self._reopen_after_s = reopen_after_s
         self._backoff = (backoff_min_s, backoff_max_s)
-        self._connector = connector or serial_connector(url, baudrate)
+        if connector is None and url.startswith(XBEE_PREFIX):
+            connector = XBeeConnector(url[len(XBEE_PREFIX) :], baudrate)
+            reopen_after_s = None
+        self.connector = connector or serial_connector(url, baudrate)
+        self._reopen_after_s = reopen_after_s
         self._want_armed = arm
         self._params = params
         self._decoder = p.FrameDecoder()
@@ -149,7 +157,7 @@ class TcuLink:
         try:
             while not self._closing.is_set():
                 try:
-                    port = await self._connector(self._on_data)
+                    port = await self.connector(self._on_data)
                 except TransportUnavailable as exc:
                     log.debug("tcu: %s", exc)
                 else:
