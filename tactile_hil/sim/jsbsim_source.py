@@ -94,9 +94,11 @@ class JsbsimFlight:
         fdm["ic/gamma-deg"] = 0.0
         fdm["ic/vc-kts"] = self.initial_ias_kt
         fdm.run_ic()
-        fdm["propulsion/set-running"] = -1
-        fdm["fcs/mixture-cmd-norm"] = 1.0
-        fdm["fcs/throttle-cmd-norm"] = init.throttle
+        fdm["propulsion/set-running"] = -1  # all engines running
+        self._engines = max(1, int(fdm.get_propulsion().get_num_engines()))
+        for i in range(self._engines):
+            fdm[f"fcs/mixture-cmd-norm[{i}]"] = 1.0
+            fdm[f"fcs/throttle-cmd-norm[{i}]"] = init.throttle
         # A failed trim is the one thing JSBSim prints whatever its debug level (a line
         # naming the axis it could not trim); the ConfigError below says what to change.
         try:
@@ -231,7 +233,8 @@ class JsbsimFlight:
         f["fcs/elevator-cmd-norm"] = -c.elevator
         f["fcs/aileron-cmd-norm"] = c.aileron
         f["fcs/rudder-cmd-norm"] = -c.rudder
-        f["fcs/throttle-cmd-norm"] = c.throttle
+        for i in range(self._engines):  # one throttle lever drives every engine
+            f[f"fcs/throttle-cmd-norm[{i}]"] = c.throttle
         self._last_controls = c
 
     def _read_controls(self) -> PilotInput:
