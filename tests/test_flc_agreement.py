@@ -1,13 +1,14 @@
 """Compiled FLC against the scikit-fuzzy reference and against a dense brute-force check.
 
 What runs (and why): scikit-fuzzy's array mode costs ~2 ms per evaluation, so 10,000
-reference evaluations would take ~20 s alone. The reference is therefore run on 1,200
-inputs chosen to hit the hard places (limit ramps, universe edges, breakpoints, clamped
-values) plus random ones; the full 10,000-input agreement against scikit-fuzzy is measured
-by ``tactile_hil.logic.flc.bench.bench_figures``. On 10,000 random inputs the compiled
-build is checked against a brute-force evaluation written here from the definition alone
-(memberships by interpolation, rules by direct min/max on the parsed conditions,
-aggregation on a fine grid, trapezoid centroid), and its batch path against its single path.
+reference evaluations would take ~20 s alone. The reference is therefore run here on
+1,200 inputs: the 700 hard places of ``agreement_inputs`` (limit ramps, universe edges,
+breakpoints, clamped values) plus 500 random ones. The full 10,000-input agreement
+against scikit-fuzzy is measured by ``tactile_hil.logic.flc.bench.bench_figures``. On
+10,000 random inputs the compiled build is checked against a brute-force evaluation
+written here from the definition alone (memberships by interpolation, rules by direct
+min/max on the parsed conditions, aggregation on a fine grid, trapezoid centroid), and its
+batch path against its single path.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ import pytest
 from numpy.typing import NDArray
 
 from tactile_hil.logic.flc import FlcDefinition, load_flc
+from tactile_hil.logic.flc.bench import agreement_inputs
 from tactile_hil.logic.flc.compiled import CompiledFlc
 from tactile_hil.logic.flc.definition import INPUT_FIELDS, OUTPUT_FIELDS, Expr, Is, Or
 from tactile_hil.model import FlcInputs
@@ -26,34 +28,7 @@ TOL = np.array([1e-3, 1e-3, 0.1])
 
 
 def random_inputs(rng: np.random.Generator, n: int) -> NDArray[np.float64]:
-    cols = [rng.uniform(-10, 10, n), rng.uniform(-8, 8, n)]
-    cols += [rng.uniform(0, 1, n) for _ in range(4)]
-    return np.column_stack(cols)
-
-
-def hard_inputs(rng: np.random.Generator) -> NDArray[np.float64]:
-    """Limit ramps, universe edges, breakpoints and out-of-universe values."""
-    gamma_marks = [-10, -8, -7, -6, -5, -4, -3, -1.85, -0.7, 0, 0.7, 1.85, 3, 4, 5, 6, 7, 8, 10]
-    turn_marks = [-8, -7, -6, -5, -4, -3, -2, -1.35, -0.7, 0, 0.7, 1.35, 2, 3, 4, 5, 6, 7, 8]
-    limit_marks = [0.0, 0.6, 0.75, 0.9, 1.0]
-    rows = []
-    for _ in range(400):  # every limit somewhere in or near its 0.6-0.9 ramp
-        rows.append(
-            [rng.uniform(-10, 10), rng.uniform(-8, 8), *rng.uniform(0.55, 0.95, 4).tolist()]
-        )
-    for _ in range(200):  # breakpoints and edges, mixed
-        rows.append(
-            [
-                rng.choice(gamma_marks),
-                rng.choice(turn_marks),
-                *rng.choice(limit_marks, 4).tolist(),
-            ]
-        )
-    for _ in range(100):  # outside the universes: clamped by both builds
-        rows.append(
-            [rng.uniform(-40, 40), rng.uniform(-30, 30), *rng.uniform(-0.5, 1.5, 4).tolist()]
-        )
-    return np.array(rows, dtype=np.float64)
+    return agreement_inputs(rng, n)[700:]
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +41,7 @@ def test_compiled_agrees_with_scikit_fuzzy(defn: FlcDefinition) -> None:
     from tactile_hil.logic.flc.reference import ReferenceFlc
 
     rng = np.random.default_rng(20261213)
-    x = np.vstack([hard_inputs(rng), random_inputs(rng, 500)])
+    x = agreement_inputs(rng, 500)
     ref = ReferenceFlc(defn).evaluate_batch(x)
     got = CompiledFlc(defn).evaluate_batch(x)
     diff = np.abs(got - ref).max(axis=0)
@@ -86,7 +61,11 @@ def _brute_force(defn: FlcDefinition, x: NDArray[np.float64], points: int) -> ND
         if isinstance(e, Is):
             return mu[(e.var, e.term)]
         parts = [fire(i) for i in e.items]
-        return np.maximum.reduce(parts) if isinstance(e, Or) else np.minimum.reduce(parts)
+        stacked = np.array(parts, dtype=np.float64)
+        result: NDArray[np.float64] = (
+            stacked.max(axis=0) if isinstance(e, Or) else stacked.min(axis=0)
+        )
+        return result
 
     cuts: dict[tuple[str, str], NDArray[np.float64]] = {}
     for rule in defn.rules:
@@ -94,16 +73,16 @@ def _brute_force(defn: FlcDefinition, x: NDArray[np.float64], points: int) -> ND
         v = fire(rule.condition())
         cuts[key] = np.maximum(cuts[key], v) if key in cuts else v
     out = np.empty((len(x), len(OUTPUT_FIELDS)))
-    for name, var in defn.outputs.items():
-        lo, hi = var.universe
+    for name, ovar in defn.outputs.items():
+        lo, hi = ovar.universe
         grid = np.linspace(lo, hi, points)
         agg = np.zeros((len(x), points))
-        for term, (a, b, c, d) in var.terms.items():
+        for term, (a, b, c, d) in ovar.terms.items():
             shape = np.interp(grid, [a, b, c, d], [0, 1, 1, 0])
             cut = cuts.get((name, term), np.zeros(len(x)))
             np.maximum(agg, np.minimum(cut[:, None], shape[None, :]), out=agg)
         area = np.trapezoid(agg, grid, axis=1)
-        out[:, OUTPUT_FIELDS.index(var.target)] = np.trapezoid(agg * grid, grid, axis=1) / area
+        out[:, OUTPUT_FIELDS.index(ovar.target)] = np.trapezoid(agg * grid, grid, axis=1) / area
     return out
 
 
@@ -119,7 +98,7 @@ def test_compiled_matches_dense_brute_force_on_10000_inputs(defn: FlcDefinition)
 
 def test_single_path_equals_batch_path(defn: FlcDefinition) -> None:
     rng = np.random.default_rng(11)
-    x = np.vstack([random_inputs(rng, 10_000), hard_inputs(rng)])
+    x = agreement_inputs(rng, 10_000)
     flc = CompiledFlc(defn)
     batch = flc.evaluate_batch(x)
     single = np.array(

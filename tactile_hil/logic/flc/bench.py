@@ -1,0 +1,145 @@
+"""FLC benchmark figures: ``python -m tactile_hil.logic.flc.bench`` prints them as JSON.
+
+Every input is distinct (scikit-fuzzy's result cache would otherwise serve repeats ~50x
+faster). Single-evaluation timings of the compiled build and of scikit-fuzzy's stock
+``compute()`` are interleaved in rounds, so a noisy machine slows both alike and the ratio
+stays meaningful. Agreement is against scikit-fuzzy's array mode on 10,000 inputs, of
+which 700 sit on the hard places (limit ramps, breakpoints, universe edges, clamping).
+Takes ~20-30 s on 2 cores, most of it scikit-fuzzy (~2 ms per array-mode evaluation,
+spread over the cores in worker processes).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import statistics
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tactile_hil.logic.flc.compiled import CompiledFlc
+from tactile_hil.logic.flc.definition import FlcDefinition, load_flc
+from tactile_hil.model import FlcInputs
+
+GAMMA_MARKS = (-10, -8, -7, -6, -5, -4, -3, -1.85, -0.7, 0, 0.7, 1.85, 3, 4, 5, 6, 7, 8, 10)
+TURN_MARKS = (-8, -7, -6, -5, -4, -3, -2, -1.35, -0.7, 0, 0.7, 1.35, 2, 3, 4, 5, 6, 7, 8)
+LIMIT_MARKS = (0.0, 0.6, 0.75, 0.9, 1.0)
+
+
+def agreement_inputs(rng: np.random.Generator, n_random: int) -> NDArray[np.float64]:
+    """(700 + n_random, 6) inputs in FlcInputs order: hard places first, then uniform ones.
+
+    400 rows with every limit in or near its 0.6-0.9 ramp, 200 on breakpoints and edges,
+    100 outside the universes (clamped), then gamma U[-10, 10], turn U[-8, 8], limits U[0, 1].
+    """
+    ramps = np.column_stack(
+        [rng.uniform(-10, 10, 400), rng.uniform(-8, 8, 400), rng.uniform(0.55, 0.95, (400, 4))]
+    )
+    marks = np.column_stack(
+        [
+            rng.choice(GAMMA_MARKS, 200),
+            rng.choice(TURN_MARKS, 200),
+            rng.choice(LIMIT_MARKS, (200, 4)),
+        ]
+    )
+    outside = np.column_stack(
+        [rng.uniform(-40, 40, 100), rng.uniform(-30, 30, 100), rng.uniform(-0.5, 1.5, (100, 4))]
+    )
+    uniform = np.column_stack(
+        [
+            rng.uniform(-10, 10, n_random),
+            rng.uniform(-8, 8, n_random),
+            rng.uniform(0, 1, (n_random, 4)),
+        ]
+    )
+    return np.vstack([ramps, marks, outside, uniform])
+
+
+def _reference_rows(rows: NDArray[np.float64]) -> NDArray[np.float64]:
+    """scikit-fuzzy outputs for ``rows`` (runs in a worker process: one build per chunk)."""
+    from tactile_hil.logic.flc.reference import ReferenceFlc
+
+    return ReferenceFlc(load_flc()).evaluate_batch(rows)
+
+
+def _as_inputs(rows: NDArray[np.float64]) -> list[FlcInputs]:
+    return [FlcInputs(*(float(v) for v in row)) for row in rows]
+
+
+def bench_figures(rounds: int = 5, skfuzzy_per_round: int = 30) -> dict[str, object]:
+    """Latency, throughput, speed-up over scikit-fuzzy and agreement of the compiled FLC."""
+    from skfuzzy import control as ctrl  # ~0.4 s import: only the benchmark pays it
+
+    from tactile_hil.logic.flc.reference import build_system
+
+    defn: FlcDefinition = load_flc()
+    flc = CompiledFlc(defn)
+    rng = np.random.default_rng(20261213)
+    per_round = 4000
+    pool = _as_inputs(agreement_inputs(rng, rounds * per_round))
+    skf_pool = _as_inputs(agreement_inputs(rng, rounds * skfuzzy_per_round)[700:])
+    stock = ctrl.ControlSystemSimulation(build_system(defn, frozen_order=False))
+    names = [(name, var.source) for name, var in defn.inputs.items()]
+
+    ours: list[float] = []
+    theirs: list[float] = []
+    theirs_compute: list[float] = []
+    clock = time.perf_counter_ns
+    for r in range(rounds):
+        for inputs in pool[r * per_round : (r + 1) * per_round]:
+            t0 = clock()
+            flc.evaluate(inputs)
+            ours.append((clock() - t0) / 1e3)
+        for inputs in skf_pool[r * skfuzzy_per_round : (r + 1) * skfuzzy_per_round]:
+            t0 = clock()
+            for name, source in names:
+                stock.input[name] = getattr(inputs, source)
+            t1 = clock()
+            stock.compute()
+            t2 = clock()
+            _ = stock.output["vertical"], stock.output["side"], stock.output["freq"]
+            theirs.append((clock() - t0) / 1e3)
+            theirs_compute.append((t2 - t1) / 1e3)
+
+    batch = agreement_inputs(rng, 10_000)[700:]
+    rates = []
+    for _ in range(5):
+        start_s = time.perf_counter()
+        flc.evaluate_batch(batch)
+        rates.append(len(batch) / (time.perf_counter() - start_s))
+
+    check = agreement_inputs(rng, 9_300)
+    # The reference is ~2 ms per row: spread it over the cores.
+    workers = max(1, min(4, os.cpu_count() or 1))
+    with ProcessPoolExecutor(max_workers=workers) as pool_exec:
+        ref = np.vstack(list(pool_exec.map(_reference_rows, np.array_split(check, workers))))
+    diff = np.abs(flc.evaluate_batch(check) - ref)
+    worst = diff.max(axis=0)
+    ours_median = statistics.median(ours)
+    return {
+        "flc_single_median_us": round(ours_median, 2),
+        "flc_single_p99_us": round(float(np.percentile(ours, 99)), 2),
+        "flc_batch_per_s": round(statistics.median(rates)),
+        "flc_skfuzzy_median_us": round(statistics.median(theirs)),
+        "flc_skfuzzy_compute_median_us": round(statistics.median(theirs_compute)),
+        "flc_speedup_vs_skfuzzy": round(statistics.median(theirs) / ours_median),
+        "flc_max_abs_diff": float(max(worst[0], worst[1])),
+        "flc_max_abs_diff_freq_hz": float(worst[2]),
+        "flc_agreement_n": len(check),
+        "flc_method": (
+            "compiled: plain-Python single path (bisect fuzzification over precomputed "
+            "linear pieces, rules as OR-of-ANDs filed under their most selective literal, "
+            "exact continuous centroid from per-term and overlap piecewise-polynomial "
+            "area/moment tables via max-min inclusion-exclusion); numpy batch path on the "
+            "same tables. Speed-up is against stock scikit-fuzzy 0.5 (set inputs, compute(), "
+            f"read outputs) on distinct inputs, interleaved in {rounds} rounds; agreement "
+            "against scikit-fuzzy array mode (frozen rule order, identical outputs)."
+        ),
+    }
+
+
+if __name__ == "__main__":
+    print(json.dumps(bench_figures(), indent=2))
