@@ -32,7 +32,7 @@ def run_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     rec = Recorder.open(path, {"aircraft": "c172p", "scenario": "paper"})
     for tick in synthetic_run(duration_s=120.0, rate_hz=5.0):
         rec.record_tick(tick)
-        rec.record_telemetry(tick.wall_s, synthetic_telemetry(int(tick.t_s * 1000), tick.frame))
+        rec.record_telemetry(tick.t_s, synthetic_telemetry(int(tick.t_s * 1000), tick.frame))
     rec.close()
     return path
 

@@ -11,7 +11,8 @@ from tactile_hil.record.export import export_csv
 from tactile_hil.record.recorder import Recorder
 from tactile_hil.record.sample import synthetic_run, synthetic_telemetry
 
-TICKS = list(synthetic_run(duration_s=60.0, rate_hz=2.0))
+# Wall time far from sim time: the join must use the tick clock (t_s), not wall_s.
+TICKS = list(synthetic_run(duration_s=60.0, rate_hz=2.0, wall0_s=1_700_000_000.0))
 
 
 def _record(path: Path) -> None:
@@ -20,7 +21,7 @@ def _record(path: Path) -> None:
         rec.record_tick(tick)
         if tick.t_s >= 5.0:  # telemetry starts late: the first ticks have none
             tel = synthetic_telemetry(int(tick.t_s * 1000), tick.frame)
-            rec.record_telemetry(tick.wall_s + 0.1, tel)
+            rec.record_telemetry(tick.t_s + 0.1, tel)
     rec.close()
 
 

@@ -37,7 +37,7 @@ def bench_figures(duration_s: float = 60.0) -> dict[str, object]:
             t0 = time.perf_counter_ns()
             rec.record_tick(tick)
             hot_ns.append(time.perf_counter_ns() - t0)
-            rec.record_telemetry(tick.wall_s, tel)
+            rec.record_telemetry(tick.t_s, tel)
             if (i + 1) % per_flush == 0:
                 t0, c0 = time.perf_counter_ns(), time.thread_time_ns()
                 rec.flush()

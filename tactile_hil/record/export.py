@@ -3,7 +3,7 @@
 Columns, in order: the tick table (``tick`` is its id), the FLC table, the tactor table,
 then per limit ``lim_<name>_limit``, ``_value``, ``_margin``, ``_proximity``, ``_binds``,
 then the newest telemetry sample received at or before the tick (an as-of join on the
-wall clock), as ``tel_<column>`` with ``tel_age_s``, empty before the first sample.
+tick clock ``t_s``), as ``tel_<column>`` with ``tel_age_s``, empty before the first sample.
 NaN and NULL are written as empty fields; infinities as ``inf`` / ``-inf``; floats in
 Python's shortest round-trip form.
 """
@@ -30,7 +30,7 @@ def export_csv(path: Path, out: Path | None = None) -> Path:
     columns: dict[str, list[Any]] = {}
     with RunReader.open(path) as run:
         tick = run.columns("tick")
-        wall_s = tick["wall_s"]
+        tick_t_s = tick["t_s"]
         columns["tick"] = _cells(tick.pop("id"))
         flc, tactor = run.columns("flc"), run.columns("tactor")
         del flc["tick_id"], tactor["tick_id"]  # the same as the tick's id
@@ -43,7 +43,7 @@ def export_csv(path: Path, out: Path | None = None) -> Path:
             columns[f"lim_{name}_margin"] = _cells(series.margin)
             columns[f"lim_{name}_proximity"] = _cells(series.proximity)
             columns[f"lim_{name}_binds"] = series.binds.astype(np.int64).tolist()
-        columns.update(_telemetry_as_of(run.columns("telemetry"), wall_s))
+        columns.update(_telemetry_as_of(run.columns("telemetry"), tick_t_s))
     target.parent.mkdir(parents=True, exist_ok=True)
     with open(target, "w", newline="", encoding="utf-8") as handle:
         writer = csv.writer(handle)
@@ -53,21 +53,21 @@ def export_csv(path: Path, out: Path | None = None) -> Path:
 
 
 def _telemetry_as_of(
-    tel: dict[str, npt.NDArray[Any]], wall_s: npt.NDArray[Any]
+    tel: dict[str, npt.NDArray[Any]], tick_t_s: npt.NDArray[Any]
 ) -> dict[str, list[Any]]:
-    """For each tick, the newest telemetry with ``t_s <= wall_s`` (empty before the first)."""
+    """For each tick, the newest telemetry with ``t_s <= tick_t_s`` (empty before the first)."""
     tel_t = tel["t_s"].astype(np.float64)
     order = np.argsort(tel_t, kind="stable")  # arrival order is nearly, not surely, time order
-    idx = np.searchsorted(tel_t[order], wall_s.astype(np.float64), side="right") - 1
+    idx = np.searchsorted(tel_t[order], tick_t_s.astype(np.float64), side="right") - 1
     missing = np.flatnonzero(idx < 0).tolist()
-    pick = order[np.maximum(idx, 0)] if len(tel_t) else np.zeros(len(wall_s), np.int64)
+    pick = order[np.maximum(idx, 0)] if len(tel_t) else np.zeros(len(tick_t_s), np.int64)
     out: dict[str, list[Any]] = {}
     for name, values in tel.items():
         if name == "id":
             continue
-        picked = values[pick] if len(tel_t) else np.full(len(wall_s), np.nan)
+        picked = values[pick] if len(tel_t) else np.full(len(tick_t_s), np.nan)
         out["tel_t_s" if name == "t_s" else f"tel_{name}"] = _cells(picked, missing)
-    age = wall_s.astype(np.float64) - (tel_t[pick] if len(tel_t) else np.nan)
+    age = tick_t_s.astype(np.float64) - (tel_t[pick] if len(tel_t) else np.nan)
     out["tel_age_s"] = _cells(age, missing)
     return out
 

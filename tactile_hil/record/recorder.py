@@ -145,14 +145,15 @@ class Recorder:
         self._append(self._ticks, rec)
 
     def record_telemetry(self, t_s: float, tel: Telemetry) -> None:
-        """Buffer one telemetry sample received at daemon wall time ``t_s`` (time.time()).
+        """Buffer one telemetry sample received at ``t_s`` on the tick clock.
 
-        Use the same clock as TickRecord.wall_s so that exports can align the two.
+        The tick clock is TickRecord.t_s (sim time; the plots' time axis): stamp a sample
+        with the t_s of the newest tick when it arrived, so exports can align the two.
         """
         self._append(self._tels, (t_s, tel))
 
     def record_event(self, t_s: float, kind: str, detail: dict[str, Any]) -> None:
-        """Buffer one event at daemon wall time ``t_s`` (time.time()).
+        """Buffer one event at ``t_s`` on the tick clock (see :meth:`record_telemetry`).
 
         ``kind`` is e.g. ``link_up``, ``link_stale``, ``link_lost``, ``reconnect``,
         ``armed``, ``tripped``, ``sim_stale``, ``sim_fresh``, ``config_reloaded``.
