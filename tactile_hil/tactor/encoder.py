@@ -36,6 +36,7 @@ class Encoder:
         self.period_us = np.full(n, np.inf)  # stamp difference of the two newest edges
         self.edge_count = np.zeros(n)  # edges seen (float: exact to 2^53)
         self._per_rad = 1.0 / self.pitch_rad
+        self._columns = np.arange(n)
         self._back = np.array([[0.0], [1.0]])  # offsets of the two newest marks, in marks
 
     def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
@@ -43,7 +44,7 @@ class Encoder:
         k_first = np.floor(theta_grid[0] * self._per_rad)
         k_last = np.floor(theta_grid[-1] * self._per_rad)
         new = k_last - k_first
-        if not new.any():
+        if not np.count_nonzero(new):
             return
         n = theta_grid.shape[1]
         # The newest mark passed and the one before it, located in one pass: row j of the
@@ -51,7 +52,7 @@ class Encoder:
         marks = (k_last - self._back) * self.pitch_rad
         j = np.maximum((theta_grid[:, None, :] >= marks).argmax(axis=0), 1)
         flat = theta_grid.ravel()
-        idx = j * n + np.arange(n)
+        idx = j * n + self._columns
         hi = flat[idx]
         lo = flat[idx - n]
         # Columns without an edge have hi = lo: the tiny term keeps the division finite and

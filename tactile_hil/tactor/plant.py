@@ -94,7 +94,7 @@ class TactorPlant:
         omega0 = self.omega_rad_s
         applied = self._a_v * v - self._g_m * np.sin(theta0)
         in_band = np.abs(omega0) < STICK_BAND_RAD_S
-        if in_band.any():
+        if np.count_nonzero(in_band):  # count_nonzero: far cheaper than .any() on small arrays
             stuck = in_band & (np.abs(applied) <= self._f_c)
             direction = np.where(in_band, np.sign(applied), np.sign(omega0))
             direction[stuck] = 0.0
@@ -111,7 +111,7 @@ class TactorPlant:
         omega *= np.abs(direction)
         # Row 0 is the start state (0 for a motor breaking away from rest), so test from row 1.
         below = omega[1:] * direction < 0.0
-        if below.any():
+        if np.count_nonzero(below):
             omega[1:][np.maximum.accumulate(below, axis=0)] = 0.0
         self.omega_grid = omega
         self.theta_grid = theta0 + self._trap @ omega
