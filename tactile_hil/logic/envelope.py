@@ -22,8 +22,9 @@ Limits (LimitStatus names):
 Ground guard: below ``min_flying_ias_kt`` or at or below ``ground_agl_m`` the aircraft is
 on the ground (or its airspeed is not alive): gamma and V-n limits do not bind there, so
 taxiing does not alert. Eq 15 keeps binding on the ground (wings level on the gear is
-within the tolerance below), so the bank limit never decreases with height. A limit whose inputs are not finite does not bind either
-(FlightData.valid already tells the display not to cue from such data).
+within the tolerance below), so the bank limit never decreases with height. A limit whose
+inputs are not finite does not bind either (FlightData.valid already tells the display not
+to cue from such data).
 
 Proximity: clip(1 - margin / band, 0, 1), rising linearly through the aircraft's warning
 band to 1 at the limit. For the bank limits the band is capped at the limit itself, and
