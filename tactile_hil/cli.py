@@ -12,39 +12,17 @@ import sys
 from collections.abc import Callable, Sequence
 
 from tactile_hil.errors import ConfigError, TactileHilError
+from tactile_hil.settings import add_run_options
 
 # Exit status for a configuration error (the brief: "exits with status 2 and one message").
 EXIT_CONFIG = 2
 
 
-def _add_run_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--config", type=str, default=None, help="YAML file of run settings")
-    p.add_argument("--source", choices=["jsbsim", "xplane", "jsbsim+xplane"], default=None)
-    p.add_argument("--aircraft", default=None, help="config/aircraft/NAME.yaml (default c172p)")
-    p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
-    p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
-    p.add_argument("--xplane-host", dest="xplane_host", default=None)
-    p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)
-    p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
-    p.add_argument("--record-dir", dest="record_dir", default=None)
-    p.add_argument("--live", choices=["auto", "on", "off"], default=None)
-    p.add_argument("--log-level", dest="log_level", default="info")
-
-
-def _settings_from(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    from pathlib import Path
-
-    from tactile_hil.settings import RunSettings, resolve_settings
-
-    cli = {name: getattr(args, name, None) for name in RunSettings.model_fields}
-    config = Path(args.config) if getattr(args, "config", None) else None
-    return resolve_settings(cli, config)
-
-
 def _cmd_run(args: argparse.Namespace) -> int:
-    from tactile_hil.daemon import run_foreground
+    from tactile_hil.lifecycle import run_foreground
+    from tactile_hil.settings import loader_from_args
 
-    return run_foreground(_settings_from(args), log_level=args.log_level)
+    return run_foreground(loader_from_args(args), log_level=args.log_level)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
@@ -61,7 +39,7 @@ def _cmd_explain(args: argparse.Namespace) -> int:
 
 def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p = sub.add_parser("run", help="fly in the foreground (default: JSBSim c172p + fake TCU)")
-    _add_run_options(p)
+    add_run_options(p)
     p.set_defaults(func=_cmd_run)
 
     p = sub.add_parser("bench", help="print every benchmark figure")
@@ -75,8 +53,10 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     add_arguments(p)
     p.set_defaults(func=_cmd_explain)
 
+    from tactile_hil import service_cli
     from tactile_hil.record.cli import add_parsers as add_record_parsers
 
+    service_cli.add_parsers(sub)
     add_record_parsers(sub)
     # These two own their option parsing (main() hands them the rest of the line); they
     # are listed here for --help.

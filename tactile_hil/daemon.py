@@ -7,24 +7,22 @@ for the recording's wall stamps); everything it calls gets time as an argument.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import os
 import signal
-import sys
 import time
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TextIO
 
 import structlog
 
-from tactile_hil.devices import TcuProcess, open_tcu
-from tactile_hil.logic.pipeline import Pipeline, build_pipeline
+from tactile_hil.logic.pipeline import Pipeline
 from tactile_hil.model import AircraftState, Cue, TickRecord
-from tactile_hil.record.recorder import Recorder, flush_forever, run_path
+from tactile_hil.record.recorder import Recorder, flush_forever
 from tactile_hil.service.notify import Notifier, watchdog_forever
 from tactile_hil.settings import RunSettings
 from tactile_hil.slot import LatestSlot
-from tactile_hil.sources import SimSide, build_sim_side
+from tactile_hil.sources import SimSide
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.supervision import LinkState
 
@@ -89,6 +87,58 @@ class Daemon:
         self._last_cue = Cue.OFF
         self.link: TcuLink | None = None
 
+    def reload(self, settings: RunSettings, pipeline: Pipeline) -> list[str]:
+        """Swap in a new configuration without touching the TCU link.
+
+        Returns the settings that changed but only take effect at the next start (the
+        source, the TCU, the speed: they are fixed for a run).
+        """
+        fixed = ("source", "tcu", "speed", "xplane_host", "xplane_port", "scenario")
+        pending = [k for k in fixed if getattr(settings, k) != getattr(self.settings, k)]
+        self.settings = settings
+        self.pipeline = pipeline
+        if self.recorder is not None:
+            self.recorder.record_event(self._sim_time(), "config_reloaded", {"pending": pending})
+        return pending
+
+    def status(self) -> dict[str, object]:
+        """What ``tactile-hil status`` shows: each side, the link, the cue, the recording."""
+        loop = asyncio.get_running_loop()
+        rec = self.ticks.value
+        link = self.link
+        out: dict[str, object] = {
+            "pid": os.getpid(),
+            "uptime_s": round(loop.time() - self.started_s, 1),
+            "settings": self.settings.model_dump(mode="json"),
+            "sim": {
+                "source": self.settings.source,
+                "rate": round(self.sim.rate(), 2),
+                "t_s": None if rec is None else round(rec.t_s, 2),
+                "states": self.states.version,
+                "fresh": rec is not None and rec.flight.valid,
+                "stale_fields": [] if rec is None else list(rec.flight.stale_fields),
+            },
+            "logic": {
+                "ticks": self.summary.ticks,
+                "cue": None if rec is None else rec.frame.cue.value,
+                "binding_limit": None if rec is None else rec.envelope.binding,
+                "alerts": self.summary.alerts,
+                "flc": dataclasses.asdict(self.pipeline.flc.stats),
+            },
+        }
+        if link is not None:
+            out["link"] = {
+                "url": link.url,
+                "state": link.state.value,
+                "stats": dataclasses.asdict(link.stats),
+            }
+        if self.recorder is not None:
+            out["recording"] = {
+                "path": str(self.recorder.path),
+                "stats": dataclasses.asdict(self.recorder.stats),
+            }
+        return out
+
     def request_stop(self, reason: str) -> None:
         if not self._stop.is_set():
             self.summary.exit_reason = reason
@@ -105,13 +155,12 @@ class Daemon:
             await self.states.wait_newer(seen, LOGIC_IDLE_S)
             seen = self.states.version
             state = self.states.value
+            now = self._last_tick_s = loop.time()
             if state is None:
                 link.submit(self.pipeline.idle_frame(0.0))
                 continue
-            now = loop.time()
             rec = self.pipeline.step(state, now, time.time())
             link.submit(rec.frame)
-            self._last_tick_s = now
             self._count(rec)
             self.ticks.put(rec)
             if self.recorder is not None:
@@ -211,58 +260,3 @@ class Daemon:
         self.summary.frames_sent = link.stats.frames_sent
         self.summary.frames_acked = link.stats.frames_acked
         return self.summary
-
-
-def default_record_dir() -> Path:
-    """State folder: $STATE_DIRECTORY (systemd), else $XDG_STATE_HOME/tactile-hil.
-
-    Recordings go to its runs/ subfolder unless ``record_dir`` names another folder.
-    """
-    state = os.environ.get("STATE_DIRECTORY")
-    if state:
-        return Path(state.split(":")[0])
-    xdg = os.environ.get("XDG_STATE_HOME") or str(Path.home() / ".local" / "state")
-    return Path(xdg) / "tactile-hil"
-
-
-def open_recorder(settings: RunSettings) -> Recorder:
-    started = time.time()
-    default = run_path(default_record_dir(), started, settings.aircraft)
-    path = default if settings.record_dir is None else settings.record_dir / default.name
-    meta = {
-        "aircraft": settings.aircraft,
-        "scenario": settings.scenario if settings.source != "xplane" else "",
-        "source": settings.source,
-        "config": settings.model_dump(mode="json"),
-        "started_wall_s": started,
-    }
-    return Recorder.open(path, meta)
-
-
-async def run_daemon(settings: RunSettings, live: TextIO | None) -> Summary:
-    """Build everything (config errors surface before anything starts), then fly."""
-    pipeline = build_pipeline(settings)
-    sim = build_sim_side(settings)
-    recorder = open_recorder(settings)
-    log.info("recording", path=str(recorder.path))
-    tcu: TcuProcess = await open_tcu(settings.tcu)
-    try:
-        link = TcuLink(tcu.url, command_rate_hz=settings.command_rate_hz)
-        daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env())
-        return await daemon.run(link, live)
-    finally:
-        await tcu.stop()
-        recorder.close()
-
-
-def run_foreground(settings: RunSettings, *, log_level: str = "info") -> int:
-    """``tactile-hil run``: fly until the scenario ends or a signal arrives; exit 0."""
-    from tactile_hil.logs import configure_logging
-
-    live_on = settings.live == "on" or (settings.live == "auto" and sys.stdout.isatty())
-    # The live view owns the terminal: keep routine log lines out of its way.
-    configure_logging(level="warning" if live_on and log_level == "info" else log_level)
-    summary = asyncio.run(run_daemon(settings, sys.stdout if live_on else None))
-    for line in summary.lines():
-        print(line)
-    return 0

@@ -7,8 +7,9 @@ layout and tactor model are named here and loaded from their own files under con
 
 from __future__ import annotations
 
+import argparse
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any, Literal
 
@@ -42,7 +43,7 @@ class RunSettings(StrictModel):
     tactor_model: str = "set-a"
     # A stream silent for longer than this marks the sim stale and shows the "no data" cue.
     sim_stale_s: float = Field(default=0.3, gt=0.0, le=5.0)
-    record_dir: Path | None = None  # None: $XDG_STATE_HOME/tactile-hil/runs or ./runs
+    record_dir: Path | None = None  # None: the state folder's runs/ (see lifecycle.py)
     live: Literal["auto", "on", "off"] = "auto"
 
 
@@ -81,3 +82,43 @@ def resolve_settings(
             else str(config_file)
         )
         raise ConfigError(origin, key, reason) from exc
+
+
+def add_run_options(p: argparse.ArgumentParser) -> None:
+    """The options of ``run`` and ``start``: one per RunSettings key, unset by default."""
+    p.add_argument("--config", default=None, help="YAML file of run settings")
+    p.add_argument("--source", choices=["jsbsim", "xplane", "jsbsim+xplane"], default=None)
+    p.add_argument("--aircraft", default=None, help="config/aircraft/NAME.yaml (default c172p)")
+    p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
+    p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
+    p.add_argument("--xplane-host", dest="xplane_host", default=None)
+    p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)
+    p.add_argument("--xplane-version", dest="xplane_version", default=None)
+    p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
+    p.add_argument("--record-dir", dest="record_dir", default=None)
+    p.add_argument("--live", choices=["auto", "on", "off"], default=None)
+    p.add_argument("--log-level", dest="log_level", default="info")
+
+
+def _cli_values(args: argparse.Namespace) -> dict[str, Any]:
+    return {name: getattr(args, name, None) for name in RunSettings.model_fields}
+
+
+def loader_from_args(args: argparse.Namespace) -> Callable[[], RunSettings]:
+    """Re-reads the file and the environment at each call (SIGHUP reload), same CLI."""
+    cli = _cli_values(args)
+    config = Path(args.config).resolve() if getattr(args, "config", None) else None
+    return lambda: resolve_settings(cli, config)
+
+
+def run_argv(args: argparse.Namespace) -> list[str]:
+    """The ``run`` options that reproduce ``args`` (for ``start`` to hand to its child)."""
+    out: list[str] = []
+    if getattr(args, "config", None):
+        out += ["--config", str(Path(args.config).resolve())]
+    for name, value in _cli_values(args).items():
+        if value is not None:
+            out += [f"--{name.replace('_', '-')}", str(value)]
+    if getattr(args, "log_level", "info") != "info":
+        out += ["--log-level", args.log_level]
+    return out

@@ -1,0 +1,138 @@
+"""One daemon's life: pidfile, control socket, recording, reload on SIGHUP, clean stop.
+
+``run`` in the foreground and ``start`` in the background run the same code; ``start``
+only detaches it and waits until its control socket answers.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import signal
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TextIO
+
+import structlog
+
+from tactile_hil.daemon import Daemon, Summary
+from tactile_hil.devices import open_tcu
+from tactile_hil.errors import ConfigError
+from tactile_hil.logic.pipeline import build_pipeline
+from tactile_hil.record.recorder import Recorder, run_path
+from tactile_hil.service.control import ControlServer
+from tactile_hil.service.notify import Notifier
+from tactile_hil.service.runtime import PidFile, RuntimePaths
+from tactile_hil.settings import RunSettings
+from tactile_hil.sources import build_sim_side
+from tactile_hil.tcu.link import TcuLink
+
+log = structlog.get_logger("tactile_hil.lifecycle")
+
+SettingsLoader = Callable[[], RunSettings]
+
+
+def default_state_dir() -> Path:
+    """$STATE_DIRECTORY (systemd's StateDirectory=), else $XDG_STATE_HOME/tactile-hil."""
+    state = os.environ.get("STATE_DIRECTORY")
+    if state:
+        return Path(state.split(":")[0])
+    xdg = os.environ.get("XDG_STATE_HOME") or str(Path.home() / ".local" / "state")
+    return Path(xdg) / "tactile-hil"
+
+
+def open_recorder(settings: RunSettings) -> Recorder:
+    """A new recording file: ``record_dir`` if set, else the state folder's runs/."""
+    started = time.time()
+    default = run_path(default_state_dir(), started, Path(settings.aircraft).stem)
+    path = default if settings.record_dir is None else settings.record_dir / default.name
+    meta = {
+        "aircraft": settings.aircraft,
+        "scenario": "" if settings.source == "xplane" else settings.scenario,
+        "source": settings.source,
+        "config": settings.model_dump(mode="json"),
+        "started_wall_s": started,
+    }
+    return Recorder.open(path, meta)
+
+
+class Reloader:
+    """SIGHUP or ``tactile-hil reload``: re-read every file; keep the old on any error."""
+
+    def __init__(self, daemon: Daemon, load: SettingsLoader) -> None:
+        self.daemon = daemon
+        self.load = load
+        self.last_error: str | None = None
+
+    def reload(self) -> dict[str, Any]:
+        self.daemon.notifier.reloading()
+        try:
+            settings = self.load()
+            pipeline = build_pipeline(settings)
+        except ConfigError as exc:
+            self.last_error = str(exc)
+            log.error("reload_refused", error=str(exc))
+            return {"reloaded": False, "error": str(exc)}
+        finally:
+            self.daemon.notifier.ready()
+        self.last_error = None
+        pending = self.daemon.reload(settings, pipeline)
+        log.info("reloaded", needs_restart=pending)
+        return {"reloaded": True, "needs_restart": pending}
+
+
+async def serve(load: SettingsLoader, live: TextIO | None) -> Summary:
+    """Build everything (a config error surfaces before anything starts), then fly.
+
+    Raises ConfigError, AlreadyRunning, TransportUnavailable before the run starts.
+    """
+    settings = load()
+    pipeline = build_pipeline(settings)
+    sim = build_sim_side(settings)
+    paths = RuntimePaths.resolve().ensure()
+    with PidFile(paths.pidfile):
+        recorder = open_recorder(settings)
+        log.info("recording", path=str(recorder.path))
+        tcu = await open_tcu(settings.tcu)
+        try:
+            link = TcuLink(tcu.url, command_rate_hz=settings.command_rate_hz)
+            daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env())
+            reloader = Reloader(daemon, load)
+
+            async def status(_: dict[str, Any]) -> dict[str, Any]:
+                return {**daemon.status(), "reload_error": reloader.last_error}
+
+            async def stop(_: dict[str, Any]) -> dict[str, Any]:
+                daemon.request_stop("stop requested")
+                return {"stopping": True, "pid": os.getpid()}
+
+            async def reload(_: dict[str, Any]) -> dict[str, Any]:
+                return reloader.reload()
+
+            handlers = {"status": status, "stop": stop, "reload": reload}
+            loop = asyncio.get_running_loop()
+            loop.add_signal_handler(signal.SIGHUP, reloader.reload)
+            try:
+                async with ControlServer(paths.control_socket, handlers):
+                    return await daemon.run(link, live)
+            finally:
+                loop.remove_signal_handler(signal.SIGHUP)
+        finally:
+            await tcu.stop()
+            recorder.close()
+
+
+def run_foreground(load: SettingsLoader, *, log_level: str = "info") -> int:
+    """``tactile-hil run``: fly until the scenario ends or a signal arrives; exit 0."""
+    from tactile_hil.logs import configure_logging
+
+    settings = load()  # validate before touching the terminal
+    live_on = settings.live == "on" or (settings.live == "auto" and sys.stdout.isatty())
+    # The live view owns the terminal: keep routine log lines out of its way.
+    configure_logging(level="warning" if live_on and log_level == "info" else log_level)
+    summary = asyncio.run(serve(load, sys.stdout if live_on else None))
+    for line in summary.lines():
+        print(line)
+    return 0
