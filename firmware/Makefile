@@ -22,7 +22,7 @@ HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests
                  tests/test_supervisor.c tests/test_tcu.c tests/test_control.c sim/sim_plant.c
 
 .PHONY: all test qemu stm32f103 bench size clean
-all: qemu size
+all: qemu stm32f103 size
 
 # --- generated headers -------------------------------------------------------------------
 $(GEN)/tcu_frames_vectors.h: $(VECTORS) tools/frames_to_c.py
@@ -92,7 +92,7 @@ $(B)/qemu/bench_float.elf: $(BENCH_SRC) $(ARM_DEPS)
 qemu: $(B)/qemu/tcu.elf
 stm32f103: $(B)/stm32f103/tcu.elf
 
-size: $(B)/qemu/tcu.elf
+size: $(B)/qemu/tcu.elf $(B)/stm32f103/tcu.elf
 	@$(CROSS)size $^
 
 QEMU_BENCH = timeout 60 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial null \

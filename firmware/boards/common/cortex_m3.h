@@ -25,9 +25,13 @@ static inline void irq_disable(void) { __asm__ volatile("cpsid i" ::: "memory");
 static inline void irq_enable(void) { __asm__ volatile("cpsie i" ::: "memory"); }
 static inline void wait_for_interrupt(void) { __asm__ volatile("wfi"); }
 
-/* The board's handlers, placed in the vector table by startup.c (weak defaults spin). */
+/* The board's handlers, placed in the vector table by startup.c. */
 void SysTick_Handler(void);
+void NMI_Handler(void);
 void board_irq_handler(unsigned irq);
+/* A fault or a return from main: the board decides (outputs off and wait for the watchdog on
+ * the STM32; a semihosting exit on QEMU so that the run ends visibly). */
+void board_fault(void);
 
 /* Board entry after .data/.bss are set up. */
 int main(void);

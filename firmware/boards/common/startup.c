@@ -11,9 +11,7 @@
 extern uint32_t _sidata, _sdata, _edata, _sbss, _ebss, _estack;
 
 void Reset_Handler(void);
-void NMI_Handler(void);
 void HardFault_Handler(void);
-void board_fault(void); /* the board decides: spin until the watchdog resets, or exit QEMU */
 
 void Reset_Handler(void)
 {

@@ -1,0 +1,96 @@
+/*
+ * STM32F103RB board: clocks, SysTick time, the IWDG, fault handling and interrupt routing.
+ * Pin map and flashing: firmware/README.md.
+ */
+#include <stdbool.h>
+
+#include "app_main.h"
+#include "hal.h"
+#include "stm32f103.h"
+
+volatile uint32_t board_ticks_ms;
+
+void SysTick_Handler(void) { board_ticks_ms++; }
+
+uint32_t board_now_us(void)
+{
+    /* PRIMASK save/restore: this also runs inside the encoder interrupt. */
+    uint32_t primask;
+    __asm__ volatile("mrs %0, primask" : "=r"(primask));
+    irq_disable();
+    uint32_t ms = board_ticks_ms;
+    uint32_t elapsed = SYST_RVR - SYST_CVR;
+    if ((SCB_ICSR & SCB_ICSR_PENDSTSET) && elapsed < SYST_RVR / 2u) {
+        ms++; /* the counter wrapped, the tick is not serviced yet */
+    }
+    if (!primask) {
+        irq_enable();
+    }
+    return ms * 1000u + elapsed / (CPU_HZ / 1000000u);
+}
+
+uint32_t hal_now_ms(void) { return board_ticks_ms; }
+
+uint32_t hal_now_us(void) { return board_now_us(); }
+
+void hal_idle(uint32_t seen_ms)
+{
+    irq_disable();
+    if (!uart_rx_waiting() && board_ticks_ms == seen_ms) {
+        wait_for_interrupt();
+    }
+    irq_enable();
+}
+
+void board_irq_handler(unsigned irq)
+{
+    if (irq >= IRQ_EXTI0 && irq <= IRQ_EXTI0 + 4u) {
+        encoders_irq();
+    } else if (irq == IRQ_EXTI9_5 || irq == IRQ_EXTI15_10) {
+        encoders_irq();
+    } else if (irq == IRQ_USART1) {
+        uart_irq(HAL_LINK_HOST);
+    } else if (irq == IRQ_USART3) {
+        uart_irq(HAL_LINK_XBEE);
+    }
+}
+
+/* Independent watchdog on the ~40 kHz LSI: /32 and a reload of 125 give 100 ms (67-133 ms
+ * over the LSI's 30-60 kHz spread). It backs the protocol's 250 ms command watchdog: that
+ * one needs a running main loop, this one resets a hung main loop with every output off. */
+static void iwdg_init(void)
+{
+    IWDG_KR = 0xCCCCu; /* start (also starts the LSI) */
+    IWDG_KR = 0x5555u; /* unlock PR and RLR */
+    IWDG_PR = 3u;      /* /32 */
+    IWDG_RLR = 125u;
+    while (IWDG_SR != 0u) {
+    }
+    IWDG_KR = 0xAAAAu;
+}
+
+void hal_watchdog_kick(void) { IWDG_KR = 0xAAAAu; }
+
+void NMI_Handler(void) { board_fault(); /* HSE clock security: no trustworthy time */ }
+
+void board_fault(void)
+{
+    motors_all_off();
+    for (;;) {
+        /* the IWDG resets within 133 ms */
+    }
+}
+
+int main(void)
+{
+    iwdg_init();
+    clock_init();
+    motors_init();
+    uart_init();
+    SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu) | (0x80u << 24); /* SysTick below EXTI and UART */
+    SYST_RVR = CPU_HZ / 1000u - 1u;
+    SYST_CVR = 0u;
+    SYST_CSR = SYST_CSR_ENABLE | SYST_CSR_TICKINT | SYST_CSR_CLKSOURCE;
+    app_run();
+    return 0;
+}
