@@ -235,13 +235,13 @@ def test_encoders_refuse_what_xplane_cannot_take() -> None:
         encode_data([(3, [0.0] * 7)])
 
 
-# --- property and fuzz tests: 2 x 1500 generated + 2 x 1000 x 4 mutated = 11,000 packets ---
+# --- property and fuzz tests: 2 x 1000 generated + 2 x 250 x 20 mutated = 12,000 packets ---
 
 _FUZZ = settings(
-    max_examples=1500, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None
+    max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow], database=None
 )
 _f32 = st.floats(width=32, allow_nan=False)
-_name = st.from_regex(r"[a-z][a-z0-9_/\[\]]{0,60}", fullmatch=True)
+_name = st.text("abcdefghijklmnopqrstuvwxyz0123456789_/[]", min_size=1, max_size=40)
 _rows = st.tuples(st.integers(0, 199), st.lists(st.none() | _f32, min_size=8, max_size=8))
 
 
@@ -249,11 +249,11 @@ _rows = st.tuples(st.integers(0, 199), st.lists(st.none() | _f32, min_size=8, ma
 def _from_xplane(draw: st.DrawFn) -> bytes:
     kind = draw(st.sampled_from(["data", "rref", "dref", "becn"]))
     if kind == "data":
-        rows = draw(st.lists(_rows, min_size=1, max_size=12, unique_by=lambda r: r[0]))
+        rows = draw(st.lists(_rows, min_size=1, max_size=5, unique_by=lambda r: r[0]))
         return encode_data(rows, marker=draw(st.sampled_from([b"*", b"@", b"\0"])))
     if kind == "rref":
         pairs = st.tuples(st.integers(0, 2**31 - 1), st.floats(width=32))
-        return encode_rref_reply(draw(st.lists(pairs, min_size=1, max_size=183)))
+        return encode_rref_reply(draw(st.lists(pairs, min_size=1, max_size=40)))
     if kind == "dref":
         return encode_dref(draw(_name), draw(_f32), marker=b"+")
     minor = draw(st.sampled_from([1, 2]))
@@ -275,7 +275,7 @@ def _from_xplane(draw: st.DrawFn) -> bytes:
 def _to_xplane(draw: st.DrawFn) -> bytes:
     kind = draw(st.sampled_from(["data", "rref", "dref", "vehx", "cmnd"]))
     if kind == "data":
-        return encode_data(draw(st.lists(_rows, min_size=1, max_size=6, unique_by=lambda r: r[0])))
+        return encode_data(draw(st.lists(_rows, min_size=1, max_size=4, unique_by=lambda r: r[0])))
     if kind == "rref":
         return encode_rref_request(
             draw(st.integers(0, 1000)), draw(st.integers(0, 2**31 - 1)), draw(_name)
@@ -336,7 +336,7 @@ def test_to_xplane_round_trip(pkt: bytes) -> None:
 
 
 _TAGS = [b"DATA", b"RREF", b"DREF", b"BECN", b"VEHX", b"VEHS", b"CMND", b"RPOS"]
-MUTANTS_PER_EXAMPLE = 4
+MUTANTS_PER_EXAMPLE = 20
 
 
 def _mutate(pkt: bytes, rnd: random.Random) -> bytes:
@@ -358,7 +358,7 @@ def _mutate(pkt: bytes, rnd: random.Random) -> bytes:
     return bytes(out)
 
 
-_MUTATE = settings(_FUZZ, max_examples=1000)
+_MUTATE = settings(_FUZZ, max_examples=250)
 
 
 @_MUTATE

@@ -206,11 +206,14 @@ async def test_silent_stream_goes_old_then_recovers(start_fake: StartFake) -> No
     assert source.stats.silences >= 1
 
 
-async def test_packets_from_another_address_are_dropped(start_fake: StartFake) -> None:
+async def test_foreign_packets_are_dropped_and_subscriptions_refreshed(
+    start_fake: StartFake,
+) -> None:
     fake = await start_fake("--version", "12")
     loop = asyncio.get_running_loop()
     states: list[AircraftState] = []
-    source = XPlaneSource(XPlaneConfig(host="127.0.0.1", port=fake.port), clock=loop.time)
+    cfg = XPlaneConfig(host="127.0.0.1", port=fake.port, resubscribe_s=0.2)
+    source = XPlaneSource(cfg, clock=loop.time)
     async with running(source.run(states.append)):
         await wait_until(lambda: len(states) >= 3)
         local = source.link.local_address
@@ -221,8 +224,12 @@ async def test_packets_from_another_address_are_dropped(start_fake: StartFake) -
             for _ in range(5):
                 rogue.sendto(encode_rref_reply([(lat_index, 0.0)]), local)
         await wait_until(lambda: source.stats.foreign >= 5)
-        await asyncio.sleep(0.1)
+        # Subscriptions are sent again every resubscribe_s even while data flows.
+        await wait_until(lambda: source.stats.subscribe_rounds >= 3)
     assert all(s.lat_deg == pytest.approx(47.0, abs=0.05) for s in states)
+    assert source.stats.silences == 0
+    lat_requests = [r for r in fake.entries("RREF") if r["index"] == 1 and r["freq_hz"] == 50]
+    assert len(lat_requests) >= 3
 
 
 async def test_visual_pushes_vehx_with_the_override_and_reads_the_stick(
