@@ -184,8 +184,10 @@ rules:
   - {if: "env is L", then: "side is SLT"}
   - {if: "env is L", then: "freq is FLIM"}
   # 24-33: CHOICE, frequency grows with the magnitude of gamma and of turn rate (the
-  # paper's Fig 21 reaches 320 Hz as the climb steepens). Both axes feed one output, so
-  # the stronger of the two wins through max aggregation.
+  # paper's Fig 21 reaches 320 Hz as the climb steepens). Both axes feed one output and
+  # max aggregation keeps both axes' terms, so the centroid lies between their levels:
+  # level flight 42 Hz; gamma 8 with zero turn 164 Hz; gamma 8 with turn 7 deg/s 225 Hz.
+  # FLIM (275-320 Hz) is reached only through the envelope limit (rule 23).
   - {if: "gamma is ZG and env is NL", then: "freq is F0"}
   - {if: "(gamma is NSG or gamma is PSG) and env is NL", then: "freq is F1"}
   - {if: "(gamma is NMG or gamma is PMG) and env is NL", then: "freq is F2"}
