@@ -139,8 +139,8 @@ async def test_data_mode_xp11(start_fake: StartFake) -> None:
     fake = await start_fake("--version", "11", "--data-to", f"127.0.0.1:{data_port}")
     loop = asyncio.get_running_loop()
     states: list[AircraftState] = []
-    cfg = XPlaneConfig(
-        host="127.0.0.1", port=fake.port, mode="data", bind_port=data_port, version="11"
+    cfg = XPlaneConfig(  # a name, resolved once to the address the filter compares
+        host="localhost", port=fake.port, mode="data", bind_port=data_port, version="11"
     )
     source = XPlaneSource(cfg, clock=loop.time)
     async with running(source.run(states.append)):
@@ -148,7 +148,7 @@ async def test_data_mode_xp11(start_fake: StartFake) -> None:
     s = states[-1]
     assert_sane_c172_cruise(s)  # altitude arrived in feet, speeds in knots
     assert s.alt_agl_m == pytest.approx(s.alt_msl_m, abs=30)  # the fake's terrain is at 0 m
-    assert source.vmap.xplane_major == 11
+    assert source.vmap.xplane_major == 11 and source.stats.xplane == f"127.0.0.1:{fake.port}"
     assert fake.entries("RREF") == []  # DATA mode asks X-Plane for nothing
 
 

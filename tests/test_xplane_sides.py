@@ -20,6 +20,7 @@ from test_xplane_loopback import (
     wait_until,
 )
 
+from tactile_hil.errors import TransportUnavailable
 from tactile_hil.model import AircraftState
 from tactile_hil.settings import RunSettings
 from tactile_hil.sim.xplane.codec import Beacon, encode_beacon, encode_dref
@@ -55,6 +56,15 @@ async def send_until(
         while not done():
             sock.sendto(pkt, addr)
             await asyncio.sleep(0.05)
+
+
+async def test_a_taken_data_port_is_transport_unavailable() -> None:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as taken:
+        taken.bind(("127.0.0.1", 0))
+        cfg = XPlaneConfig(host="127.0.0.1", mode="data", bind_port=taken.getsockname()[1])
+        link = XPlaneLink(cfg, lambda: [], lambda pkt, now: False)
+        with pytest.raises(TransportUnavailable, match="cannot bind"):
+            await link.run()
 
 
 def test_local_addresses() -> None:

@@ -23,6 +23,7 @@ import structlog
 from pydantic import Field, model_validator
 
 from tactile_hil.config.loader import StrictModel
+from tactile_hil.errors import TransportUnavailable
 from tactile_hil.sim.xplane.codec import (
     Beacon,
     DecodeStats,
@@ -76,6 +77,16 @@ def _is_loopback(host: str) -> bool:
 def _sender(addr: object) -> str:
     """The IP of a received datagram's (host, port) address."""
     return str(addr[0]) if isinstance(addr, tuple) else ""
+
+
+async def _resolve(host: str, port: int) -> str:
+    """The IPv4 address of ``host``; raises TransportUnavailable."""
+    loop = asyncio.get_running_loop()
+    try:
+        infos = await loop.getaddrinfo(host, port, family=socket.AF_INET, type=socket.SOCK_DGRAM)
+    except OSError as exc:
+        raise TransportUnavailable(f"cannot resolve X-Plane host {host!r}: {exc}") from exc
+    return str(infos[0][4][0])
 
 
 def is_local_address(ip: str) -> bool:
@@ -161,9 +172,7 @@ class XPlaneLink:
         self._on_close = on_close
         self._clock = clock
         self._raw: socket.socket | None = None
-        self.target: tuple[str, int] | None = (cfg.host, cfg.port) if cfg.host else None
-        if self.target:
-            self.stats.xplane = f"{cfg.host}:{cfg.port}"
+        self.target: tuple[str, int] | None = None  # (IP, port) of the X-Plane in use
         self._beacon_name: str | None = None
         self._last_beacon_s = -math.inf
         self._last_data_s = -math.inf
@@ -195,10 +204,26 @@ class XPlaneLink:
         return True
 
     async def run(self) -> None:
-        """Run until cancelled; unsubscribes (rate 0) on the way out."""
+        """Run until cancelled; unsubscribes (rate 0) on the way out.
+
+        Raises TransportUnavailable if the host name does not resolve or the bind
+        address cannot be bound (e.g. the DATA port is taken).
+        """
+        cfg = self.cfg
+        if cfg.host is not None:
+            # Resolved once: the source filter compares addresses, and sendto must not
+            # block on DNS in the loop.
+            self.target = (await _resolve(cfg.host, cfg.port), cfg.port)
+            self.stats.xplane = f"{self.target[0]}:{cfg.port}"
         raw = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
         raw.setblocking(False)
-        raw.bind((self.cfg.bind_host, self.cfg.bind_port))
+        try:
+            raw.bind((cfg.bind_host, cfg.bind_port))
+        except OSError as exc:
+            raw.close()
+            raise TransportUnavailable(
+                f"cannot bind UDP {cfg.bind_host}:{cfg.bind_port}: {exc.strerror or exc}"
+            ) from exc
         self._raw = raw
         stream = await asyncio_dgram.from_socket(raw)
         self._ready.set()
