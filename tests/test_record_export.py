@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import replace
 from pathlib import Path
 
 from tactile_hil.record import schema
@@ -13,6 +14,7 @@ from tactile_hil.record.sample import synthetic_run, synthetic_telemetry
 
 # Wall time far from sim time: the join must use the tick clock (t_s), not wall_s.
 TICKS = list(synthetic_run(duration_s=60.0, rate_hz=2.0, wall0_s=1_700_000_000.0))
+TICKS[95] = replace(TICKS[95], state=replace(TICKS[95].state, beta_deg=math.nan))
 
 
 def _record(path: Path) -> None:

@@ -26,6 +26,8 @@ from tactile_hil.record.sample import synthetic_run, synthetic_telemetry
 
 PYTHON = sys.executable
 TICKS = list(synthetic_run(duration_s=10.0, rate_hz=10.0))  # 101 ticks, every cue shape
+# A field the source does not provide is NaN.
+TICKS[0] = replace(TICKS[0], state=replace(TICKS[0].state, beta_deg=math.nan))
 META = {"aircraft": "c172p", "scenario": "paper", "source": "jsbsim", "config": {"k": 0.5}}
 
 

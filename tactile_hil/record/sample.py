@@ -30,6 +30,12 @@ from tactile_hil.model import (
 G_MPS2 = 9.80665
 KT_TO_MPS = 0.514444
 DISPLAY_MS, ALERT_MS = 50, 150  # pulse lengths of section 4.2
+_STAMPED = (
+    "lat_deg", "lon_deg", "alt_msl_m", "alt_agl_m", "v_north_mps", "v_east_mps",
+    "v_down_mps", "ias_kt", "tas_kt", "pitch_deg", "roll_deg", "heading_true_deg",
+    "alpha_deg", "beta_deg", "nx_g", "ny_g", "nz_g", "a_north_mps2", "a_east_mps2",
+    "a_down_mps2",
+)  # fmt: skip
 
 
 def _bump(t_s: float, centre_s: float, width_s: float) -> float:
@@ -69,22 +75,43 @@ def _frame(t_s: float, gamma_deg: float, turn_dps: float, env: EnvelopeStatus) -
     return TactileFrame(t_s, tuple(tactors), cue)
 
 
-def synthetic_tick(t_s: float, wall_s: float) -> TickRecord:
-    """The tick at sim time ``t_s`` (seconds from the start of the manoeuvre)."""
-    gamma = 9.0 * _bump(t_s, 50.0, 10.0) - 3.0 * _bump(t_s, 95.0, 8.0)
+def _bank_ias(t_s: float) -> tuple[float, float]:
     bank = -35.0 * _bump(t_s, 22.0, 6.0) + 58.0 * _bump(t_s, 70.0, 4.0)
-    ias = 100.0 - 28.0 * _bump(t_s, 56.0, 10.0)
+    return bank, 100.0 - 28.0 * _bump(t_s, 56.0, 10.0)
+
+
+def _turn_dps(bank_deg: float, ias_kt: float) -> float:
+    # Coordinated turn: heading rate = g tan(bank) / V.
+    return math.degrees(G_MPS2 * math.tan(math.radians(bank_deg)) / (ias_kt * KT_TO_MPS))
+
+
+def synthetic_tick(t_s: float, wall_s: float, heading_deg: float = 0.0) -> TickRecord:
+    """The tick at sim time ``t_s`` (seconds from the start of the manoeuvre).
+
+    ``heading_deg``: where the turns so far have pointed the aircraft (synthetic_run
+    integrates it), so that the velocity vector turns as the heading does.
+    """
+    gamma = 9.0 * _bump(t_s, 50.0, 10.0) - 3.0 * _bump(t_s, 95.0, 8.0)
+    bank, ias = _bank_ias(t_s)
     pitch = gamma + 3.0
     v_mps = ias * KT_TO_MPS
+    v_horizontal = v_mps * math.cos(math.radians(gamma))
     nz = 1.0 / math.cos(math.radians(bank))
-    turn = math.degrees(G_MPS2 * math.tan(math.radians(bank)) / v_mps)
+    turn = _turn_dps(bank, ias)
+    v_north = v_horizontal * math.cos(math.radians(heading_deg))
+    v_east = v_horizontal * math.sin(math.radians(heading_deg))
     height = 800.0 + 30.0 * t_s * math.sin(math.radians(gamma))
     state = AircraftState(
         t_s=t_s, lat_deg=43.6, lon_deg=1.37 + t_s * 1e-5, alt_msl_m=height + 150.0,
-        alt_agl_m=height, v_north_mps=v_mps * math.cos(math.radians(gamma)), v_east_mps=0.0,
+        alt_agl_m=height, v_north_mps=v_north, v_east_mps=v_east,
         v_down_mps=-v_mps * math.sin(math.radians(gamma)), ias_kt=ias, tas_kt=ias * 1.03,
-        pitch_deg=pitch, roll_deg=bank, heading_true_deg=(turn * t_s) % 360.0, alpha_deg=3.0,
-        nx_g=math.sin(math.radians(gamma)), nz_g=nz, stamp_s={"ias_kt": t_s},
+        pitch_deg=pitch, roll_deg=bank, heading_true_deg=heading_deg % 360.0, alpha_deg=3.0,
+        beta_deg=0.0, nx_g=math.sin(math.radians(gamma)), ny_g=0.0, nz_g=nz,
+        # Centripetal acceleration of the turn: the velocity vector turns at `turn`.
+        a_north_mps2=-v_east * math.radians(turn), a_east_mps2=v_north * math.radians(turn),
+        a_down_mps2=0.0,
+        # Every field fresh at t_s, as the JSBSim source stamps them.
+        stamp_s=dict.fromkeys(_STAMPED, t_s),
     )  # fmt: skip
     flight = FlightData(
         t_s=t_s, gamma_deg=gamma, turn_rate_dps=turn, track_deg=state.heading_true_deg,
@@ -126,9 +153,11 @@ def synthetic_tick(t_s: float, wall_s: float) -> TickRecord:
 
 def synthetic_run(duration_s: float, rate_hz: float, wall0_s: float = 0.0) -> Iterator[TickRecord]:
     """Ticks at ``rate_hz`` from 0 to ``duration_s`` (sim and wall time advance together)."""
+    heading_deg = 0.0
     for i in range(int(duration_s * rate_hz) + 1):
         t_s = i / rate_hz
-        yield synthetic_tick(t_s, wall0_s + t_s)
+        yield synthetic_tick(t_s, wall0_s + t_s, heading_deg)
+        heading_deg += _turn_dps(*_bank_ias(t_s)) / rate_hz
 
 
 def synthetic_telemetry(device_ms: int, frame: TactileFrame) -> Telemetry:
