@@ -141,7 +141,7 @@ def test_reference_synthetic_vectors() -> None:
     becn += b"Joe's Macbook\0" + bytes.fromhex("72bf")
     beacon = decode_from_xplane(becn, stats)
     assert beacon == Beacon(1, 2, 1, 121400, 1, 49000, "Joe's Macbook", 49010)
-    assert isinstance(beacon, Beacon) and beacon.xplane_major == 12
+    assert isinstance(beacon, Beacon)
     assert encode_beacon(beacon) == becn
 
 

@@ -23,6 +23,7 @@ from tactile_hil.sim.xplane.codec import (
 from tactile_hil.sim.xplane.versions import (
     STATE_FIELDS,
     load_version_map,
+    major_of,
     map_name,
     unit_factor,
 )
@@ -57,6 +58,7 @@ def test_group_16_changes_order_and_unit_in_xp12() -> None:
 
 def test_map_name_by_major_version() -> None:
     assert [map_name(v) for v in (10, 11, 12, 13)] == ["xp11", "xp11", "xp12", "xp12"]
+    assert [major_of(v) for v in (104103, 115501, 121400)] == [10, 11, 12]
 
 
 def test_units_convert_and_refuse_mismatches() -> None:

@@ -147,11 +147,6 @@ class Beacon:
     computer_name: str
     raknet_port: int | None = None  # does not accept dataref requests
 
-    @property
-    def xplane_major(self) -> int:
-        """X-Plane's major version (11, 12) from ``version``."""
-        return self.version // 10000
-
 
 @dataclass(frozen=True, slots=True)
 class Command:

@@ -15,7 +15,7 @@ from tactile_hil.model import AircraftState
 from tactile_hil.sim.xplane.assemble import StateAssembler
 from tactile_hil.sim.xplane.codec import DataPacket, FromXPlane, RrefReply, encode_rref_request
 from tactile_hil.sim.xplane.link import LinkStats, Subscription, XPlaneConfig, XPlaneLink
-from tactile_hil.sim.xplane.versions import VersionMap, load_version_map, map_name
+from tactile_hil.sim.xplane.versions import VersionMap, load_version_map, major_of, map_name
 
 log = structlog.get_logger(__name__)
 
@@ -71,7 +71,7 @@ class XPlaneSource:
             index, dataref, _ = self._version_subscription
             self.link.send(encode_rref_request(0, index, dataref))  # known: stop asking
         self.stats.xplane_version = version
-        major = version // 10000
+        major = major_of(version)
         if self._fixed or map_name(major) == map_name(self._major):
             return
         log.info("xplane_version_map", version=version, map=map_name(major))
@@ -82,7 +82,7 @@ class XPlaneSource:
 
     def _on_packet(self, pkt: FromXPlane, now_s: float) -> bool:
         known = self.stats.xplane_version  # the link sets it from the beacon
-        if known is not None and not self._fixed and known // 10000 != self._major:
+        if known is not None and not self._fixed and major_of(known) != self._major:
             self._use_version(known)
         if isinstance(pkt, RrefReply):
             for index, value in pkt.values:

@@ -161,6 +161,11 @@ def conversions(vmap: VersionMap) -> tuple[Conversion, ...]:
     return tuple(out)
 
 
+def major_of(version_number: int) -> int:
+    """X-Plane's major version from its version number (121400 -> 12, 115501 -> 11)."""
+    return version_number // 10000
+
+
 def map_name(xplane_major: int) -> str:
     """Config name of the map for an X-Plane major version (10 and older read as 11,
     newer than 12 as 12: the nearest map, since DATA and dataref names change rarely)."""
