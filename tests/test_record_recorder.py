@@ -237,6 +237,44 @@ def test_sigkill_loses_only_what_was_not_flushed(tmp_path: Path) -> None:
         assert reader.run.aircraft == "c172p"
 
 
+FLUSHER_THEN_KILLED = textwrap.dedent(
+    """
+    import asyncio, sys, time
+    from pathlib import Path
+    from tactile_hil.record.recorder import Recorder, flush_forever
+    from tactile_hil.record.sample import synthetic_run
+
+    async def main():
+        rec = Recorder.open(Path(sys.argv[1]), {"aircraft": "c172p"})
+        flusher = asyncio.create_task(flush_forever(rec, period_s=0.02))
+        for tick in synthetic_run(4.0, 10.0):  # 41 ticks, as the daemon's tick loop would
+            rec.record_tick(tick)
+            await asyncio.sleep(0)
+        while rec.stats.buffered:  # the worker-thread flush has committed them all
+            await asyncio.sleep(0.01)
+        print("ready", flush=True)
+        await asyncio.sleep(60)
+        flusher.cancel()
+
+    asyncio.run(main())
+    """
+)
+
+
+def test_sigkill_after_a_background_flush_keeps_every_flushed_tick(tmp_path: Path) -> None:
+    path = tmp_path / "run.sqlite"
+    proc = subprocess.Popen(
+        [PYTHON, "-c", FLUSHER_THEN_KILLED, str(path)], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None and proc.stdout.readline().strip() == "ready"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    with RunReader.open(path) as reader:
+        assert reader.count("tick") == 41 and reader.count("tactor") == 41
+
+
 def test_full_disk_never_raises_and_recovers(tiny_disk: Path) -> None:
     path = tiny_disk / "run.sqlite"
     rec = Recorder.open(path, META)
