@@ -44,6 +44,12 @@ def test_out_of_universe_is_clamped_and_counted() -> None:
     assert flc.stats.clamped_inputs == 1
     flc.evaluate_batch(np.array([[25.0, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0]]))
     assert flc.stats.clamped_inputs == 2
+    assert flc.stats.as_dict() == {
+        "evaluations": 4,
+        "nonfinite_inputs": 0,
+        "clamped_inputs": 2,
+        "no_rule_fired": 0,
+    }
 
 
 def test_no_rule_fired_gives_fallback_for_that_output_only() -> None:

@@ -10,8 +10,8 @@ import yaml
 from tactile_hil.config.loader import CONFIG_ROOT
 from tactile_hil.errors import ConfigError
 from tactile_hil.logic.flc import load_flc
-from tactile_hil.logic.flc.compiled import dnf
-from tactile_hil.logic.flc.definition import And, Is, Or, parse_condition
+from tactile_hil.logic.flc.compiled import CompiledFlc, dnf
+from tactile_hil.logic.flc.definition import And, FlcDefinition, Is, Or, parse_condition
 
 PAPER = CONFIG_ROOT / "flc" / "paper.yaml"
 
@@ -105,3 +105,13 @@ def test_output_without_rules_is_rejected(tmp_path: Path) -> None:
     with pytest.raises(ConfigError) as info:
         load_flc(str(_broken(tmp_path, drop_freq_rules)))
     assert info.value.key == "outputs.freq"
+
+
+def test_builds_check_an_in_memory_definition() -> None:
+    data = yaml.safe_load(PAPER.read_text())
+    data["rules"][5]["if"] = "gamma is PSG and speed is NL"
+    defn = FlcDefinition.model_validate(data)  # structure is fine; the reference is not
+    with pytest.raises(ConfigError) as info:
+        CompiledFlc(defn)
+    assert info.value.key == "rules[5].if" and "unknown input 'speed'" in info.value.reason
+    assert info.value.path == "<flc definition 'paper'>"
