@@ -28,7 +28,7 @@ bank_height:                  # eq 15: bank limit against height above terrain
 
 # --- Proximity: 0 until the value is within `band` of its limit, rising linearly to 1 at it ---
 bands:
-  gamma_deg: 3.0              # > 0: gamma limits (eq 13-14)
+  gamma_deg: 6.0              # > 0: gamma limits (eq 13-14)
   pitch_deg: 5.0              # > 0: pitch limits
   bank_deg: 10.0              # > 0: bank limits (capped at the limit itself)
   nz_g: 0.5                   # > 0: load-factor limits

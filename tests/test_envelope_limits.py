@@ -101,10 +101,10 @@ def test_eq11_consistency_gamma_at_upper_limit_decelerates_at_the_eq12_rate() ->
 
 
 def test_gamma_margin_and_proximity_through_the_band() -> None:
-    # upper = 15.206 deg (n_x 0, 100 kt); band 3 deg: at gamma 13.706 proximity is 0.5.
-    env = evaluate_envelope(fd(gamma_deg=15.206 - 1.5), AC)
+    # upper = 15.206 deg (n_x 0, 100 kt); band 6 deg: at gamma 12.206 proximity is 0.5.
+    env = evaluate_envelope(fd(gamma_deg=15.206 - 3.0), AC)
     up = env.limit("gamma_upper")
-    assert up.margin == pytest.approx(1.5, abs=2e-3)
+    assert up.margin == pytest.approx(3.0, abs=2e-3)
     assert up.proximity == pytest.approx(0.5, abs=1e-3)
     assert env.gamma_prox == pytest.approx(0.5, abs=1e-3) and env.binding == "gamma_upper"
 

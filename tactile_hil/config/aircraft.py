@@ -35,7 +35,7 @@ class ProximityBands(StrictModel):
     warning distance a pilot needs to react: about 1-2 s of typical rate in each axis.
     """
 
-    gamma_deg: float = Field(default=3.0, gt=0.0)  # ~1 s of a 3 deg/s flight-path change
+    gamma_deg: float = Field(default=6.0, gt=0.0)  # ~2 s of a 3 deg/s flight-path change
     pitch_deg: float = Field(default=5.0, gt=0.0)  # ~1-2 s of a brisk pitch rate
     bank_deg: float = Field(default=10.0, gt=0.0)  # ~1 s at a GA roll rate of 10-15 deg/s
     nz_g: float = Field(default=0.5, gt=0.0)  # ~0.5 s of a 1 g/s pull
