@@ -37,6 +37,7 @@ log = structlog.get_logger(__name__)
 Port = Annotated[int, Field(ge=1, le=65535)]
 RREF_BATCH = 100  # spec: at most ~148 requests at one go; batches of 100 ...
 RREF_BATCH_PAUSE_S = 0.1  # ... with 100 ms between batches
+NO_DATA_HINT_ROUNDS = 10  # subscription rounds without an answer before saying why
 
 
 class XPlaneConfig(StrictModel):
@@ -180,6 +181,10 @@ class XPlaneLink:
         self._silent = False
         self._ready = asyncio.Event()
 
+    @property
+    def _never_heard(self) -> bool:
+        return self._last_data_s == -math.inf
+
     def now(self) -> float:
         return self._clock() if self._clock else asyncio.get_running_loop().time()
 
@@ -275,7 +280,7 @@ class XPlaneLink:
             silent = now - self._last_data_s > self.cfg.silence_s
             if silent and not self._silent:
                 self._silent = True
-                if self._last_data_s > -math.inf:  # data had been arriving
+                if not self._never_heard:  # data had been arriving
                     self.stats.silences += 1
             due = now - self._last_sub_s >= self.cfg.resubscribe_s
             if silent and now - self._last_sub_s >= self.cfg.silence_s:
@@ -286,6 +291,13 @@ class XPlaneLink:
                     await asyncio.sleep(RREF_BATCH_PAUSE_S)
                 self._last_sub_s = now
                 self.stats.subscribe_rounds += 1
+                if self.stats.subscribe_rounds == NO_DATA_HINT_ROUNDS and self._never_heard:
+                    log.warning(
+                        "xplane_no_data",
+                        xplane=self.stats.xplane,
+                        hint="X-Plane 12: Settings > Network > Accept incoming connections; "
+                        "a remote X-Plane needs inbound UDP on its port",
+                    )
             await asyncio.sleep(period)
 
     def _subscribe(self, start: int | None = None, cancel: bool = False) -> None:
