@@ -74,11 +74,8 @@ def _cli(argv: list[str]) -> int:
     return result
 
 
-def test_cli_plot_and_export(
-    run_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    assert _cli(["plot", str(run_file), "--out", str(tmp_path / "f")]) == 0
-    assert sorted(p.name for p in (tmp_path / "f").iterdir()) == EXPECTED
+def test_cli_export(run_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # plot's success path is plot_run, drawn above and in test_record_pipeline: not again.
     out = tmp_path / "run.csv"
     assert _cli(["export", str(run_file), "--csv", "--out", str(out)]) == 0
     assert out.is_file() and str(out) in capsys.readouterr().out
