@@ -105,25 +105,25 @@ uint32_t hal_now_ms(void) { return ticks_ms; }
 
 uint32_t hal_now_us(void)
 {
-    irq_disable();
-    uint32_t ms = ticks_ms;
-    uint32_t elapsed = SYST_RVR - SYST_CVR;
-    /* A wrap not yet serviced: the counter restarted, the ms count has not moved yet. */
-    if ((SCB_ICSR & SCB_ICSR_PENDSTSET) && elapsed < SYST_RVR / 2u) {
-        ms++;
-    }
-    irq_enable();
-    return ms * 1000u + elapsed / (CPU_HZ / 1000000u);
+    /* The capture timebase of this board is the simulated world's clock, which advances one
+     * plant period per tick; SysTick's counter would be host wall time. Why it matters: QEMU
+     * wakes a sleeping vCPU late on a loaded host (measured 20-999 us after the tick), and a
+     * "now" taken from SysTick then ages every encoder stamp by that delay, which made the
+     * switch-hold loop oscillate between 400 and 1000 rad/s. */
+    return plant.period_start_us;
 }
 
 void hal_idle(uint32_t seen_ms)
 {
-    irq_disable();
+    /* Not the cpsid / check / wfi / cpsie of the STM32 board: QEMU 7.2 does not wake a wfi for
+     * an interrupt that PRIMASK masks (measured: the loop saw ticks up to 999 us late, and the
+     * switch-hold loop oscillated). Unmasked, an interrupt between the check and the wfi would
+     * cost one tick, but QEMU takes interrupts only between translation blocks and the wfi
+     * ends this one, so the window does not exist on this machine. */
     bool waiting = rx_ring[0].head != rx_ring[0].tail || rx_ring[1].head != rx_ring[1].tail;
     if (!waiting && ticks_ms == seen_ms) {
-        wait_for_interrupt(); /* wakes on a pending interrupt even with PRIMASK set */
+        wait_for_interrupt();
     }
-    irq_enable();
 }
 
 size_t hal_link_read(hal_link_t link, uint8_t *buf, size_t cap)
@@ -156,7 +156,13 @@ void hal_encoder_read(unsigned motor, hal_capture_t *out)
     irq_enable();
 }
 
-void hal_watchdog_kick(void) { WDOG_INTCLR = 1u; /* reloads the counter */ }
+void hal_watchdog_kick(void)
+{
+    /* While locked the watchdog ignores every write, the kick included. */
+    WDOG_LOCK = WDOG_UNLOCK_KEY;
+    WDOG_INTCLR = 1u; /* clears the interrupt and reloads the counter */
+    WDOG_LOCK = 0u;
+}
 
 static void watchdog_init(void)
 {
