@@ -59,7 +59,9 @@ async def start_fake(tmp_path: Path) -> AsyncIterator[StartFake]:
 
     async def start(*args: str, port: int = 0, beacon_port: int | None = None) -> Fake:
         log = tmp_path / f"fake{len(fakes)}.jsonl"
-        beacon = ["--beacon-port", str(beacon_port)] if beacon_port else ["--no-beacon"]
+        beacon = ["--no-beacon"]
+        if beacon_port:
+            beacon = ["--beacon-port", str(beacon_port), "--beacon-interval", "0.2"]
         proc = await asyncio.create_subprocess_exec(
             sys.executable,
             "-m",
@@ -186,7 +188,7 @@ async def test_restart_mid_flight_resumes_by_itself(start_fake: StartFake) -> No
 
 
 async def test_silent_stream_goes_old_then_recovers(start_fake: StartFake) -> None:
-    fake = await start_fake("--version", "12", "--stall-after", "1.0", "--stall-for", "1.5")
+    fake = await start_fake("--version", "12", "--stall-after", "0.6", "--stall-for", "1.2")
     loop = asyncio.get_running_loop()
     states: list[AircraftState] = []
     source = XPlaneSource(XPlaneConfig(host="127.0.0.1", port=fake.port), clock=loop.time)

@@ -1,9 +1,10 @@
 """A test-harness X-Plane on loopback, speaking the real UDP protocol (``tactile-hil fake-xplane``).
 
 It flies a JSBSim flight (aircraft and scenario as in mode ``jsbsim``) and shows it the
-way X-Plane would: a BECN beacon once a second, RREF replies at each subscription's rate
-(capped at its frame rate, like X-Plane's fps cap), DATA rows to ``--data-to``. It accepts
-DREF, VEHX/VEHS and CMND and logs everything it receives as JSON lines (``--log``).
+way X-Plane would: a BECN beacon once a second (``--beacon-interval``), RREF replies at
+each subscription's rate (capped at its frame rate, like X-Plane's fps cap), DATA rows to
+``--data-to``. It accepts DREF, VEHX/VEHS and CMND and logs everything it receives as
+JSON lines (``--log``).
 
 What it does not model: X-Plane's own flight model (VEHX is logged and shown in its
 replies only as the override state), RPOS/RADR and the other messages of reference §2,
@@ -212,6 +213,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--data-rate", type=float, default=20.0, help="DATA packets/s (X-Plane: 20)")
     p.add_argument("--beacon-group", default="239.255.1.1")
     p.add_argument("--beacon-port", type=int, default=49707)
+    p.add_argument("--beacon-interval", type=float, default=1.0, help="seconds between beacons")
     p.add_argument("--no-beacon", action="store_true")
     p.add_argument("--drop-dataref", action="append", default=[], help="never answer it")
     p.add_argument("--log", default=None, help="append what it receives here, JSON lines")
@@ -259,7 +261,7 @@ async def serve(args: argparse.Namespace, flight: Flight, log: IO[str] | None) -
             now = loop.time()
             fake.advance(now)
             if beacon_sock is not None and now >= next_beacon:
-                next_beacon = now + 1.0
+                next_beacon = now + args.beacon_interval
                 # No multicast route: discovery then needs a configured host.
                 with contextlib.suppress(OSError):
                     beacon_sock.sendto(fake.beacon(port), (args.beacon_group, args.beacon_port))
