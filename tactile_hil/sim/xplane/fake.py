@@ -6,10 +6,10 @@ each subscription's rate (capped at its frame rate, like X-Plane's fps cap), DAT
 ``--data-to``. It accepts DREF, VEHX/VEHS and CMND and logs everything it receives as
 JSON lines (``--log``).
 
-What it does not model: X-Plane's own flight model (VEHX is logged and shown in its
-replies only as the override state), RPOS/RADR and the other messages of reference §2,
+What it does not model: X-Plane's own flight model (VEHX is logged, not flown, and
+no RREF answer reflects it), RPOS/RADR and the other messages of reference §2,
 network faults other than a silent stream (``--stall-after``/``--stall-for``), strings,
-and multiple aircraft. Datarefs it does not know are not answered (real X-Plane sends 0).
+and multiple aircraft. Datarefs it does not know get no answer at all.
 The joystick datarefs answer the scripted pilot's controls unless a DREF set them.
 """
 
