@@ -44,7 +44,8 @@ class Summary:
     """What a run did; printed at the end of ``tactile-hil run``."""
 
     wall_s: float = 0.0
-    sim_s: float = 0.0
+    first_t_s: float | None = None
+    last_t_s: float = 0.0
     ticks: int = 0
     frames_sent: int = 0
     frames_acked: int = 0
@@ -52,11 +53,16 @@ class Summary:
     alerts: dict[str, int] = field(default_factory=lambda: {c.value: 0 for c in ALERT_CUES})
     exit_reason: str = ""
 
+    @property
+    def sim_s(self) -> float:
+        """Seconds of flight shown (sim time for JSBSim, receive time span for X-Plane)."""
+        return 0.0 if self.first_t_s is None else self.last_t_s - self.first_t_s
+
     def lines(self) -> list[str]:
         alerts = ", ".join(f"{k}={v}" for k, v in self.alerts.items())
         return [
             f"run ended ({self.exit_reason}): {self.wall_s:.1f} s wall, {self.sim_s:.1f} s "
-            f"simulated, {self.ticks} ticks",
+            f"of flight, {self.ticks} ticks",
             f"TCU frames sent {self.frames_sent}, acknowledged {self.frames_acked}",
             f"limit alerts raised: {alerts}; ticks without data: {self.no_data_ticks}",
         ]
@@ -199,7 +205,9 @@ class Daemon:
     def _count(self, rec: TickRecord) -> None:
         s = self.summary
         s.ticks += 1
-        s.sim_s = max(s.sim_s, rec.t_s)
+        if s.first_t_s is None:
+            s.first_t_s = rec.t_s
+        s.last_t_s = rec.t_s
         cue = rec.frame.cue
         if cue is Cue.NO_DATA:
             s.no_data_ticks += 1

@@ -7,7 +7,9 @@ serial path is the same one a real board uses.
 from __future__ import annotations
 
 import asyncio
+import ctypes
 import os
+import signal
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -40,13 +42,22 @@ class TcuProcess:
             await self.proc.wait()
 
 
+def _die_with_parent() -> None:
+    """In the child before exec: get SIGTERM when the daemon dies, even by SIGKILL, so a
+    crashed daemon never leaves an orphan TCU emulator behind (Linux prctl)."""
+    pr_set_pdeathsig = 1
+    ctypes.CDLL(None, use_errno=True).prctl(pr_set_pdeathsig, signal.SIGTERM)
+
+
 async def start_fake_tcu(extra_args: list[str] | None = None) -> TcuProcess:
     """Start ``python -m tactile_hil.fake_tcu --pty`` and wait for its ``PTY <path>`` line."""
     args = [sys.executable, "-m", "tactile_hil.fake_tcu", "--pty", *(extra_args or [])]
     log_file = os.environ.get("TACTILE_HIL_FAKE_TCU_LOG")
     if log_file:
         args += ["--log", log_file]
-    proc = await asyncio.create_subprocess_exec(*args, stdout=asyncio.subprocess.PIPE)
+    proc = await asyncio.create_subprocess_exec(
+        *args, stdout=asyncio.subprocess.PIPE, preexec_fn=_die_with_parent
+    )
     assert proc.stdout is not None
     try:
         line = await asyncio.wait_for(proc.stdout.readline(), START_TIMEOUT_S)

@@ -135,6 +135,11 @@ class ControlServer:
                 await writer.drain()
         except (ConnectionError, asyncio.IncompleteReadError):
             return  # the client went away mid-request
+        except asyncio.CancelledError:
+            # close() ends open connections by cancelling them. asyncio's stream server
+            # (3.11) calls task.exception() on a finished handler, which raises for a
+            # cancelled one ("Exception in callback"): finish normally instead.
+            return
         finally:
             self._clients.discard(task)
             writer.close()
