@@ -84,25 +84,35 @@ def bench_figures(rounds: int = 5, skfuzzy_per_round: int = 30) -> dict[str, obj
     stock = ctrl.ControlSystemSimulation(build_system(defn, frozen_order=False))
     names = [(name, var.source) for name, var in defn.inputs.items()]
 
+    # Wall time (perf_counter) for the latency figures; thread CPU time as well, because
+    # on a loaded machine a ~20 ms scikit-fuzzy call is preempted far more often than a
+    # ~10 us one, which inflates a wall-clock ratio. The speed-up uses CPU time (its
+    # clock costs ~0.8 us per reading, charged to the compiled side: conservative).
     ours: list[float] = []
+    ours_cpu: list[float] = []
     theirs: list[float] = []
-    theirs_compute: list[float] = []
-    clock = time.perf_counter_ns
+    theirs_cpu: list[float] = []
+    wall, cpu = time.perf_counter_ns, time.thread_time_ns
     for r in range(rounds):
         for inputs in pool[r * per_round : (r + 1) * per_round]:
-            t0 = clock()
+            c0 = cpu()
+            t0 = wall()
             flc.evaluate(inputs)
-            ours.append((clock() - t0) / 1e3)
+            t1 = wall()
+            c1 = cpu()
+            ours.append((t1 - t0) / 1e3)
+            ours_cpu.append((c1 - c0) / 1e3)
         for inputs in skf_pool[r * skfuzzy_per_round : (r + 1) * skfuzzy_per_round]:
-            t0 = clock()
+            c0 = cpu()
+            t0 = wall()
             for name, source in names:
                 stock.input[name] = getattr(inputs, source)
-            t1 = clock()
             stock.compute()
-            t2 = clock()
             _ = stock.output["vertical"], stock.output["side"], stock.output["freq"]
-            theirs.append((clock() - t0) / 1e3)
-            theirs_compute.append((t2 - t1) / 1e3)
+            t1 = wall()
+            c1 = cpu()
+            theirs.append((t1 - t0) / 1e3)
+            theirs_cpu.append((c1 - c0) / 1e3)
 
     batch = agreement_inputs(rng, 10_000)[700:]
     rates = []
@@ -118,14 +128,16 @@ def bench_figures(rounds: int = 5, skfuzzy_per_round: int = 30) -> dict[str, obj
         ref = np.vstack(list(pool_exec.map(_reference_rows, np.array_split(check, workers))))
     diff = np.abs(flc.evaluate_batch(check) - ref)
     worst = diff.max(axis=0)
-    ours_median = statistics.median(ours)
+    med = statistics.median
     return {
-        "flc_single_median_us": round(ours_median, 2),
+        "flc_single_median_us": round(med(ours), 2),
         "flc_single_p99_us": round(float(np.percentile(ours, 99)), 2),
-        "flc_batch_per_s": round(statistics.median(rates)),
-        "flc_skfuzzy_median_us": round(statistics.median(theirs)),
-        "flc_skfuzzy_compute_median_us": round(statistics.median(theirs_compute)),
-        "flc_speedup_vs_skfuzzy": round(statistics.median(theirs) / ours_median),
+        "flc_single_cpu_median_us": round(med(ours_cpu), 2),
+        "flc_batch_per_s": round(med(rates)),
+        "flc_skfuzzy_median_us": round(med(theirs)),
+        "flc_skfuzzy_cpu_median_us": round(med(theirs_cpu)),
+        "flc_speedup_vs_skfuzzy": round(med(theirs_cpu) / med(ours_cpu)),
+        "flc_speedup_vs_skfuzzy_wall": round(med(theirs) / med(ours)),
         "flc_max_abs_diff": float(max(worst[0], worst[1])),
         "flc_max_abs_diff_freq_hz": float(worst[2]),
         "flc_agreement_n": len(check),
@@ -135,7 +147,8 @@ def bench_figures(rounds: int = 5, skfuzzy_per_round: int = 30) -> dict[str, obj
             "exact continuous centroid from per-term and overlap piecewise-polynomial "
             "area/moment tables via max-min inclusion-exclusion); numpy batch path on the "
             "same tables. Speed-up is against stock scikit-fuzzy 0.5 (set inputs, compute(), "
-            f"read outputs) on distinct inputs, interleaved in {rounds} rounds; agreement "
+            f"read outputs) on distinct inputs, interleaved in {rounds} rounds, as a ratio of "
+            "median thread CPU times (the _wall figure: of wall-clock medians); agreement "
             "against scikit-fuzzy array mode (frozen rule order, identical outputs)."
         ),
     }
