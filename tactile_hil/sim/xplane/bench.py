@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
+import socket
 import time
 from collections.abc import Callable
 from pathlib import Path
 
+from tactile_hil.model import AircraftState
 from tactile_hil.sim.xplane.assemble import StateAssembler
 from tactile_hil.sim.xplane.codec import (
     DecodeStats,
@@ -13,11 +17,15 @@ from tactile_hil.sim.xplane.codec import (
     decode_from_xplane,
     encode_rref_reply,
 )
+from tactile_hil.sim.xplane.link import XPlaneConfig
+from tactile_hil.sim.xplane.source import XPlaneSource
 from tactile_hil.sim.xplane.versions import load_version_map
 
 CAPTURES = Path(__file__).parent / "captures"
 DREF_LEN = 509
 RUN_S = 0.5  # per figure: long enough for a stable rate, short enough for `bench`
+LOOPBACK_RATE_HZ = 100.0  # DESIGN.md section 7: packet-in to frame p99 at 100 Hz input
+LOOPBACK_COUNT = 300
 
 
 def bench_packets() -> list[bytes]:
@@ -50,6 +58,35 @@ def _rate(work: list[bytes], fn: Callable[[bytes], object]) -> float:
     return done / elapsed
 
 
+async def _loopback_latency_us(rate_hz: float, count: int) -> list[float]:
+    """Microseconds from sendto() of a 17-value RREF reply to XPlaneSource's publish,
+    over real loopback UDP in this process (the socket, asyncio-dgram, filter, codec and
+    assembler: everything of the X-Plane side but X-Plane)."""
+    source = XPlaneSource(XPlaneConfig(host="127.0.0.1", port=9, version="12"))
+    sent_at: list[float] = []
+    latencies: list[float] = []
+
+    def publish(state: AircraftState) -> None:
+        if sent_at:
+            latencies.append((time.perf_counter() - sent_at.pop()) * 1e6)
+
+    task = asyncio.create_task(source.run(publish))
+    await source.link.wait_ready()
+    local = source.link.local_address
+    assert local is not None
+    reply = encode_rref_reply([(1 + i, 1.5 * i) for i in range(17)])
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as xplane:
+        xplane.bind(("127.0.0.1", 0))
+        for _ in range(count):
+            sent_at.append(time.perf_counter())
+            xplane.sendto(reply, local)
+            await asyncio.sleep(1.0 / rate_hz)
+    task.cancel()
+    with contextlib.suppress(asyncio.CancelledError):
+        await task
+    return latencies
+
+
 def bench_figures() -> dict[str, object]:
     packets = bench_packets()
     stats = DecodeStats()
@@ -66,14 +103,21 @@ def bench_figures() -> dict[str, object]:
         asm.state(0.0)
 
     state_per_s = _rate([full], to_state)
+    latencies = sorted(asyncio.run(_loopback_latency_us(LOOPBACK_RATE_HZ, LOOPBACK_COUNT)))
+    if not latencies:
+        raise RuntimeError("no RREF reply reached the source over loopback")
     return {
         "xplane_decode_per_s": round(decode_per_s),
         "xplane_rref_to_state_per_s": round(state_per_s),
         "xplane_rref_to_state_us": round(1e6 / state_per_s, 2),
+        "xplane_udp_to_state_p50_us": round(latencies[len(latencies) // 2], 1),
+        "xplane_udp_to_state_p99_us": round(latencies[int(len(latencies) * 0.99)], 1),
         "method": (
             f"decode_from_xplane over the {len(packets)} packets of bench_packets() (real XP11 "
             f"DATA and DREF+ captures, RREF replies of 1 and 17 values) for {RUN_S} s; "
             "rref_to_state: decode + StateAssembler.apply_rref + state() of one 17-value "
-            "reply, one core, no sockets"
+            "reply, one core, no sockets; udp_to_state: sendto() of that reply over "
+            f"loopback to XPlaneSource.run's publish, {LOOPBACK_COUNT} packets at "
+            f"{LOOPBACK_RATE_HZ:.0f} Hz, one process"
         ),
     }
