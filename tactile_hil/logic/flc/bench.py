@@ -141,7 +141,7 @@ def bench_figures(rounds: int = 5, skfuzzy_per_round: int = 30) -> dict[str, obj
         "flc_max_abs_diff": float(max(worst[0], worst[1])),
         "flc_max_abs_diff_freq_hz": float(worst[2]),
         "flc_agreement_n": len(check),
-        "flc_method": (
+        "method": (
             "compiled: plain-Python single path (bisect fuzzification over precomputed "
             "linear pieces, rules as OR-of-ANDs filed under their most selective literal, "
             "exact continuous centroid from per-term and overlap piecewise-polynomial "
