@@ -39,6 +39,7 @@ def test_settings_map_to_a_link_config() -> None:
     assert local.source.vmap.xplane_major == 11
     remote = build_xplane_side(RunSettings(source="xplane", xplane_host="192.0.2.10"))
     assert isinstance(remote, XPlaneSide) and remote.source.cfg.bind_host == "0.0.0.0"
+    assert remote.stats()["foreign"] == 0 and remote.stats()["xplane"] is None
 
 
 def test_a_remote_host_needs_a_reachable_bind_address() -> None:
@@ -119,6 +120,9 @@ async def test_jsbsim_xplane_side_flies_with_the_cockpit_controls(start_fake: St
     assert last["lat_deg"] == pytest.approx(47.0, abs=0.05)
     assert last["ele_msl_m"] == pytest.approx(1500, abs=50)
     assert side.rate() > 0
+    stats = side.stats()
+    assert isinstance(stats["vehx_sent"], int) and stats["vehx_sent"] >= 5
+    assert stats["link"]["codec"]["decoded"] > 0  # type: ignore[index]
 
 
 def test_fake_cli_rejects_a_missing_aircraft() -> None:

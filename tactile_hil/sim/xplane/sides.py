@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import asyncio
 import ipaddress
+from dataclasses import asdict
 
 from tactile_hil.model import AircraftState
 from tactile_hil.settings import RunSettings
@@ -25,7 +26,9 @@ def xplane_config(settings: RunSettings) -> XPlaneConfig:
     """The link configuration that ``settings`` ask for. Raises pydantic ValidationError."""
     host = settings.xplane_host.strip()
     if host in ("", "auto"):
-        return XPlaneConfig(host=None, version=settings.xplane_version)
+        return XPlaneConfig(
+            host=None, version=settings.xplane_version, rate_hz=settings.xplane_rate_hz
+        )
     try:
         remote = not ipaddress.ip_address(host).is_loopback
     except ValueError:  # a name: only "localhost" is taken as this machine
@@ -35,6 +38,7 @@ def xplane_config(settings: RunSettings) -> XPlaneConfig:
         port=settings.xplane_port,
         bind_host="0.0.0.0" if remote else "127.0.0.1",
         version=settings.xplane_version,
+        rate_hz=settings.xplane_rate_hz,
     )
 
 
@@ -46,6 +50,10 @@ class XPlaneSide:
 
     def rate(self) -> float:
         return 1.0  # X-Plane runs at its own pace, in real time
+
+    def stats(self) -> dict[str, object]:
+        """Link and codec counters, for ``tactile-hil status``."""
+        return asdict(self.source.stats)
 
     async def run(self, publish: Publish) -> None:
         await self.source.run(publish)
@@ -62,6 +70,10 @@ class JsbsimXPlaneSide:
 
     def rate(self) -> float:
         return self.jsbsim.rate()
+
+    def stats(self) -> dict[str, object]:
+        """VEHX, override, control-input and link counters, for ``tactile-hil status``."""
+        return asdict(self.visual.stats)
 
     async def run(self, publish: Publish) -> None:
         flight = self.jsbsim.flight
