@@ -36,12 +36,12 @@ def envelope(
     )
 
 
-def frame(gamma: float, turn: float, layout: Layout = LAYOUT, **prox: float) -> TactileFrame:
+def frame(gamma: float, turn: float, layout: Layout | None = None, **prox: float) -> TactileFrame:
     env = envelope(**prox)
     inputs = FlcInputs(
         gamma, turn, env.envelope_prox, env.pitch_prox, env.bank_prox, env.gamma_prox
     )
-    return make_frame(FLC.evaluate(inputs), env, layout, 12.5, BAND)
+    return make_frame(FLC.evaluate(inputs), env, layout or LAYOUT, 12.5, BAND)
 
 
 def lit(f: TactileFrame) -> set[int]:
@@ -130,7 +130,7 @@ def test_left_turn_is_on_the_left_column() -> None:
     ],
 )
 def test_each_limit_raises_its_alert(prox: dict[str, float], cue: Cue, alerting: set[int]) -> None:
-    f = frame(4.0, -3.0, **prox)
+    f = frame(4.0, -3.0, None, **prox)
     assert f.cue is cue
     alerts = {i + 1 for i, c in enumerate(f.tactors) if c.on_ms == 150}
     assert alerts == alerting
