@@ -195,8 +195,8 @@ async def test_silent_stream_goes_old_then_recovers(start_fake: StartFake) -> No
     async with running(source.run(states.append)):
         await wait_until(lambda: len(states) >= 5)
         assert all(states[-1].quality(n, loop.time(), TTL_S) is Quality.FRESH for n in CORE)
-        # Wait for the gap, then look 0.5 s into it: every field of the newest state is OLD.
-        await wait_until(lambda: loop.time() - states[-1].t_s > 0.1)
+        # Wait for the gap, then look 0.5 s further: every field of the newest state is OLD.
+        await wait_until(lambda: loop.time() - states[-1].t_s > 0.25)  # 12 missed packets
         stalled_from = states[-1].t_s
         await asyncio.sleep(0.5)
         latest = states[-1]
