@@ -32,6 +32,8 @@ class RunSettings(StrictModel):
     xplane_host: str = "127.0.0.1"
     xplane_port: int = Field(default=49000, ge=1, le=65535)
     xplane_version: Literal["auto", "11", "12"] = "auto"
+    # RREF subscription rate; X-Plane sends at most one reply per frame it draws.
+    xplane_rate_hz: int = Field(default=50, ge=1, le=200)
     # "fake": start the fake TCU on a pty; "qemu": the firmware under QEMU; else a pyserial URL.
     tcu: str = "fake"
     # Logic ticks per simulated second (JSBSim itself runs at 120 Hz).
@@ -94,6 +96,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--xplane-host", dest="xplane_host", default=None)
     p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)
     p.add_argument("--xplane-version", dest="xplane_version", default=None)
+    p.add_argument("--xplane-rate-hz", dest="xplane_rate_hz", type=int, default=None)
     p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
     p.add_argument("--record-dir", dest="record_dir", default=None)
     p.add_argument("--live", choices=["auto", "on", "off"], default=None)
