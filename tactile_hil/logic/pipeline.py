@@ -11,6 +11,8 @@ import math
 from dataclasses import dataclass
 
 from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
+from tactile_hil.config.loader import config_path
+from tactile_hil.errors import ConfigError
 from tactile_hil.logic.envelope import evaluate_envelope
 from tactile_hil.logic.flc.compiled import CompiledFlc
 from tactile_hil.logic.flc.definition import load_flc
@@ -90,11 +92,20 @@ def build_pipeline(settings: RunSettings) -> Pipeline:
     """Load and validate every file the logic needs; raises ConfigError before any start."""
     aircraft = load_aircraft(settings.aircraft)
     tactor = load_tactor_params(settings.tactor_model)
+    layout = load_layout(settings.layout)
+    # Display pulses last 50 ms (paper section 4.2): only what the motor reaches in one.
+    band = reachable_band_hz(tactor, pulse_s=0.05)
+    if not band[0] <= layout.no_data_hz <= band[1]:
+        raise ConfigError(
+            str(config_path("layout", settings.layout)),
+            "no_data.frequency_hz",
+            f"{layout.no_data_hz:g} Hz is outside what tactor model {settings.tactor_model!r} "
+            f"reaches in a 50 ms pulse ({band[0]:.0f}-{band[1]:.0f} Hz)",
+        )
     return Pipeline(
         aircraft=aircraft,
         flc=CompiledFlc(load_flc(settings.flc)),
-        layout=load_layout(settings.layout),
-        # Display pulses last 50 ms (paper section 4.2): only what the motor reaches in one.
-        freq_band_hz=reachable_band_hz(tactor, pulse_s=0.05),
+        layout=layout,
+        freq_band_hz=band,
         tracker=FlightDataTracker(ttl_s=settings.sim_stale_s),
     )
