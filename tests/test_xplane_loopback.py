@@ -147,7 +147,12 @@ async def test_data_mode_xp11(start_fake: StartFake) -> None:
     source = XPlaneSource(cfg, clock=loop.time)
     async with running(source.run(states.append)):
         await wait_until(lambda: len(states) >= 5)
-    s = states[-1]
+        s = states[-1]
+        # A "Dataref Read/Write" row (DREF+, as in capture C) is read in DATA mode too.
+        with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as xplane:
+            row = encode_dref("sim/flightmodel/position/y_agl[0]", 123.0, marker=b"+")
+            xplane.sendto(row, ("127.0.0.1", data_port))
+            await wait_until(lambda: any(st.alt_agl_m == 123.0 for st in states))
     assert_sane_c172_cruise(s)  # altitude arrived in feet, speeds in knots
     assert s.alt_agl_m == pytest.approx(s.alt_msl_m, abs=30)  # the fake's terrain is at 0 m
     assert source.vmap.xplane_major == 11 and source.stats.xplane == f"127.0.0.1:{fake.port}"

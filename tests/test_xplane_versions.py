@@ -16,6 +16,7 @@ from tactile_hil.sim.xplane.assemble import StateAssembler
 from tactile_hil.sim.xplane.codec import (
     DataPacket,
     DecodeStats,
+    DrefValue,
     RrefReply,
     decode_from_xplane,
     encode_data,
@@ -89,6 +90,23 @@ def test_capture_a_through_the_xp11_map() -> None:
     assert s.quality("lat_deg", 100.2, ttl_s=0.5) is Quality.FRESH
     assert s.quality("lat_deg", 100.6, ttl_s=0.5) is Quality.OLD
     assert math.isnan(s.nz_g) and s.quality("nz_g", 100.0, 0.5) is Quality.BAD  # no group 4
+
+
+def test_capture_c_dref_plus_through_the_xp11_map() -> None:
+    blob = (CAPTURES / "xp11-dref-21x509B.bin").read_bytes()
+    asm = StateAssembler(load_version_map("xp11"))
+    taken = 0
+    for i in range(0, len(blob), 509):
+        pkt = decode_from_xplane(blob[i : i + 509], DecodeStats())
+        assert isinstance(pkt, DrefValue)
+        taken += asm.apply_dref(pkt, now_s=5.0)
+    s = asm.state(5.0)
+    assert taken == 5  # true_airspeed, y_agl, elevation, indicated_airspeed, g_nrml
+    assert s.alt_agl_m == pytest.approx(0.0719971, rel=1e-5)  # metres in datarefs
+    assert s.alt_msl_m == pytest.approx(20.6998, rel=1e-5)
+    assert s.nz_g == pytest.approx(0.99996, rel=1e-5)
+    assert s.tas_kt == pytest.approx(7.7405e-05 * 1.943844, rel=1e-3)  # m/s -> kt
+    assert 0 < s.ias_kt < 1e-43 and s.quality("ias_kt", 5.0, 0.5) is Quality.FRESH  # denormal
 
 
 def test_rref_values_are_scaled_and_stamped_one_by_one() -> None:

@@ -1,4 +1,5 @@
-"""Build AircraftState from X-Plane's RREF replies or DATA rows (pure: time passed in).
+"""Build AircraftState from X-Plane's RREF replies, DATA rows or DREF+ output (pure:
+time passed in).
 
 RREF values arrive one dataref at a time and any of them can stop, so each field keeps
 its own receive time; AircraftState.quality then tells a fresh field from an old one.
@@ -10,7 +11,7 @@ from __future__ import annotations
 import math
 
 from tactile_hil.model import AircraftState
-from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, RrefReply
+from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, DrefValue, RrefReply
 from tactile_hil.sim.xplane.versions import VersionMap, conversions
 
 
@@ -31,6 +32,8 @@ class StateAssembler:
                 self._data.setdefault(c.data_group, []).append(
                     (c.data_slot, c.state_field, c.data_scale)
                 )
+        # DREF+ ("Dataref Read/Write" output) names a dataref element: "name[0]".
+        self._by_name = {f"{c.dataref}[0]": (c.state_field, c.rref_scale) for c in convs}
         self.subscriptions = tuple((first_index + i, c.dataref) for i, c in enumerate(convs))
         self.data_groups = tuple(sorted(self._data))
         self._values: dict[str, float] = {}
@@ -51,6 +54,16 @@ class StateAssembler:
                 self._stamps[name] = now_s
                 taken += 1
         return taken
+
+    def apply_dref(self, pkt: DrefValue, now_s: float) -> bool:
+        """Take a DREF+ output row if it names a dataref of the map (same units as RREF)."""
+        target = self._by_name.get(pkt.dataref)
+        if target is None:
+            return False
+        name, scale = target
+        self._values[name] = pkt.value * scale
+        self._stamps[name] = now_s
+        return True
 
     def apply_data(self, pkt: DataPacket, now_s: float) -> int:
         """Take the slots of the rows the map reads; returns how many fields changed.

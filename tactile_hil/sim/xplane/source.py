@@ -13,7 +13,13 @@ import structlog
 
 from tactile_hil.model import AircraftState
 from tactile_hil.sim.xplane.assemble import StateAssembler
-from tactile_hil.sim.xplane.codec import DataPacket, FromXPlane, RrefReply, encode_rref_request
+from tactile_hil.sim.xplane.codec import (
+    DataPacket,
+    DrefValue,
+    FromXPlane,
+    RrefReply,
+    encode_rref_request,
+)
 from tactile_hil.sim.xplane.link import LinkStats, Subscription, XPlaneConfig, XPlaneLink
 from tactile_hil.sim.xplane.versions import VersionMap, load_version_map, major_of, map_name
 
@@ -91,6 +97,9 @@ class XPlaneSource:
             taken = self._asm.apply_rref(pkt, now_s)
         elif isinstance(pkt, DataPacket) and self.cfg.mode == "data":
             taken = self._asm.apply_data(pkt, now_s)
+        elif isinstance(pkt, DrefValue) and self.cfg.mode == "data":
+            # Data Output's "Dataref Read/Write" rows, if the user ticked some.
+            taken = int(self._asm.apply_dref(pkt, now_s))
         else:
             return False
         if taken and self._publish is not None:
