@@ -78,7 +78,10 @@ class XPlaneSource:
             self.link.send(encode_rref_request(0, index, dataref))  # known: stop asking
         self.stats.xplane_version = version
         major = major_of(version)
-        if self._fixed or map_name(major) == map_name(self._major):
+        if self._fixed:
+            return
+        if map_name(major) == map_name(self._major):
+            self._major = major  # e.g. 13 read with the XP12 map: nothing to switch
             return
         log.info("xplane_version_map", version=version, map=map_name(major))
         self.link.unsubscribe()
