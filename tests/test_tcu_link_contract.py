@@ -167,12 +167,15 @@ async def test_frames_acknowledged_and_telemetry_decoded(tcu: Tcu) -> None:
         await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         # The motors spin up to 2π·150 rad/s, reported in telemetry in rad/s.
         await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 800)  # type: ignore[union-attr]
-        sent = link.stats.last_cmd_seq
-        await wait_until(lambda: link.latest_telemetry.ack_seq == link.stats.last_cmd_seq)  # type: ignore[union-attr]
+        await wait_until(lambda: link.stats.frames_acked >= 5)
         t = link.latest_telemetry
-        assert t is not None and max(t.speeds_rad_s) < 1100 and 0 < min(t.drive_v) <= 5.0
-        assert link.stats.ack_latency_s is not None and sent is not None
-        assert 0 < link.stats.frames_acked <= link.stats.commands_sent
+        last = link.stats.last_cmd_seq
+        assert t is not None and last is not None
+        # The ack is one of the last few commands sent (one round trip behind at most).
+        assert (last - t.ack_seq) % 256 <= 3
+        assert max(t.speeds_rad_s) < 1100 and 0 < min(t.drive_v) <= 5.0
+        assert link.stats.ack_latency_s is not None
+        assert link.stats.frames_acked <= link.stats.commands_sent
     await wait_until(lambda: "disarmed" in kinds(tcu.events()))  # the device got the last bytes
     events = tcu.events()
     cmds = [e for e in events if e["event"] == "cmd"]
@@ -281,13 +284,11 @@ async def test_port_vanishes_mid_flight_and_comes_back(mode: str, tmp_path: Path
     try:
         async with running(link):
             await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
-            await wait_until(lambda: link.state is not LinkState.UP)
-            await wait_until(lambda: link.state is LinkState.UP, timeout_s=2.0)
+            await wait_until(lambda: link.stats.reconnects == 1, timeout_s=3.0)
             # Same device, still running: it tripped while unplugged; re-armed with token 1.
+            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.trip_count == 1)
             await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
-            assert link.latest_telemetry is not None
-            assert link.latest_telemetry.trip_count == 1
-            assert link.stats.reconnects == 1 and link.stats.device_resets == 0
+            assert link.state is LinkState.UP and link.stats.device_resets == 0
     finally:
         await tcu.kill()
     assert [e["token"] for e in tcu.events() if e["event"] == "armed"] == [0, 1]

@@ -27,7 +27,8 @@ XBEE_PREFIX = "xbee:"  # "xbee:<pyserial url>": a local XBee module in API mode 
 
 ARM_RETRY_S = 0.1  # a lost ARM is resent after this, once newer telemetry has arrived
 SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for the all-off frames to leave
-# The writer skips a period while the OS has not taken this much of what was written:
+# The writer skips a period while this much of what was written is still in flight (not
+# taken by the OS, or not yet acknowledged by the remote radio):
 # sending more would queue stale commands behind each other.
 MAX_PENDING_BYTES = 2 * 72
 
@@ -167,7 +168,7 @@ class TcuLink:
                     try:
                         await self._serve(port)
                     finally:
-                        self._detach(port)
+                        await self._detach(port)
                     if self._telem_seen_on_port:
                         backoff = None  # it worked: retry quickly after the next loss
                 if self._closing.is_set():
@@ -198,7 +199,7 @@ class TcuLink:
         self._decoder.reset()
         self._cmd_sent_s.clear()
 
-    def _detach(self, port: Port) -> None:
+    async def _detach(self, port: Port) -> None:
         if not port.lost.done() and not self._closing.is_set():
             # Cancelled or reopening: outputs off first, best effort.
             self._send(port, p.command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
@@ -206,6 +207,9 @@ class TcuLink:
         port.close()
         self._port = None
         self._telem_s = None
+        # Let the transport finish closing (its connection_lost runs as a task).
+        with contextlib.suppress(TimeoutError, asyncio.CancelledError):
+            await asyncio.wait_for(asyncio.shield(port.lost), SHUTDOWN_DRAIN_S)
 
     async def _serve(self, port: Port) -> None:
         loop = asyncio.get_running_loop()
@@ -236,13 +240,19 @@ class TcuLink:
         log.warning("tcu: port lost: %s", port.lost.result())
 
     async def _drain(self, port: Port) -> None:
+        # Wait for what is in flight (a radio's TX window) so that the last two frames are
+        # not dropped for lack of room, then wait for them to leave.
+        await self._wait_sent(port)
         self._send(port, p.command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
         self._send(port, p.Arm(0, arm=False, token=0), "arms_sent")
+        await self._wait_sent(port)
+        port.close()
+
+    async def _wait_sent(self, port: Port) -> None:
         loop = asyncio.get_running_loop()
         deadline = loop.time() + SHUTDOWN_DRAIN_S
         while port.pending_bytes() and not port.lost.done() and loop.time() < deadline:
             await asyncio.sleep(0.005)
-        port.close()
 
     def _tick(self, port: Port, now_s: float) -> None:
         if port.pending_bytes() > MAX_PENDING_BYTES:

@@ -27,16 +27,20 @@ class TxWindow:
     def __init__(self, limit: int = TX_WINDOW, timeout_s: float = TX_STATUS_TIMEOUT_S) -> None:
         self.limit = limit
         self.timeout_s = timeout_s
-        self._sent: dict[int, float] = {}
+        self._sent: dict[int, tuple[float, int]] = {}  # frame id -> (sent at, rf bytes)
         self._next = 1
         self.expired = 0
 
     def __len__(self) -> int:
         return len(self._sent)
 
-    def acquire(self, now_s: float) -> int | None:
-        """A frame id for a new TX, or None while ``limit`` are outstanding."""
-        for fid, sent_s in list(self._sent.items()):
+    @property
+    def outstanding_bytes(self) -> int:
+        return sum(n for _, n in self._sent.values())
+
+    def acquire(self, now_s: float, nbytes: int = 0) -> int | None:
+        """A frame id for a new TX of ``nbytes``, or None while ``limit`` are outstanding."""
+        for fid, (sent_s, _) in list(self._sent.items()):
             if now_s - sent_s > self.timeout_s:
                 del self._sent[fid]
                 self.expired += 1
@@ -46,7 +50,7 @@ class TxWindow:
         while fid in self._sent:
             fid = fid % 255 + 1
         self._next = fid % 255 + 1  # 0 would mean "no TX status": never used
-        self._sent[fid] = now_s
+        self._sent[fid] = (now_s, nbytes)
         return fid
 
     def complete(self, frame_id: int) -> bool:
@@ -97,7 +101,11 @@ class XBeePort:
         return self._inner.lost
 
     def pending_bytes(self) -> int:
-        return 0 if self._inner is None else self._inner.pending_bytes()
+        """Bytes not yet taken by the OS plus rf_data the remote has not acknowledged: the
+        link holds its next command while this is high, and drains it before closing."""
+        if self._inner is None:
+            return 0
+        return self._inner.pending_bytes() + self._window.outstanding_bytes
 
     def close(self) -> None:
         if self._inner is not None:
@@ -109,7 +117,7 @@ class XBeePort:
         now = asyncio.get_running_loop().time()
         chunks = [data[i : i + xbee.MAX_RF_DATA] for i in range(0, len(data), xbee.MAX_RF_DATA)]
         for chunk in chunks:
-            fid = self._window.acquire(now)
+            fid = self._window.acquire(now, len(chunk))
             if fid is None:
                 self._stats.tx_window_full += 1
                 return
