@@ -23,10 +23,9 @@ static void control_tick(uint32_t now_ms)
 {
     hal_capture_t caps[HAL_NUM_MOTORS];
     uint16_t mv[HAL_NUM_MOTORS];
-    for (unsigned i = 0; i < HAL_NUM_MOTORS; i++) {
-        hal_encoder_read(i, &caps[i]);
-    }
-    tcu_control(&tcu, now_ms, hal_now_us(), caps, mv);
+    uint32_t now_us;
+    hal_encoder_snapshot(caps, &now_us);
+    tcu_control(&tcu, now_ms, now_us, caps, mv);
     for (unsigned i = 0; i < HAL_NUM_MOTORS; i++) {
         hal_motor_set_mv(i, mv[i]);
     }

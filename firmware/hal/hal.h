@@ -18,9 +18,6 @@
 /* Millisecond tick since reset (SysTick on both boards); wraps after 49.7 days. */
 uint32_t hal_now_ms(void);
 
-/* Microseconds since reset from the capture timebase; wraps after 71.6 minutes. */
-uint32_t hal_now_us(void);
-
 /* Sleep until the next interrupt (wfi), unless a byte is already waiting or the ms tick has
  * moved past seen_ms: checking both with interrupts masked closes the race where an interrupt
  * lands between the main loop's last look and the wfi (it would sleep a whole tick late). */
@@ -42,16 +39,20 @@ void hal_motor_set_mv(unsigned motor, uint16_t mv);
 /* Encoder marks per revolution of the optical encoder fitted to every motor. */
 unsigned hal_encoder_marks(void);
 
-/* Latest encoder capture of one motor: how many marks were seen since reset (saturates, it
- * only needs to tell 0, 1 and many apart) and the capture times of the two newest, in the
- * hal_now_us timebase. The capture interrupt shifts last into prev at each edge. */
+/* Encoder capture of one motor: how many marks were seen since reset (saturates, it only
+ * needs to tell 0, 1 and many apart) and the capture times of the two newest, in microseconds
+ * of the capture timebase (wraps after 71.6 minutes). The capture interrupt shifts last into
+ * prev at each edge. */
 typedef struct {
     uint32_t edges;
     uint32_t last_edge_us;
     uint32_t prev_edge_us;
 } hal_capture_t;
 
-void hal_encoder_read(unsigned motor, hal_capture_t *out);
+/* Every motor's capture and the capture timebase's present time, taken together: a mark
+ * stamped between two separate reads would look newer than "now", and the speed estimate
+ * would read it as a silence of 71 minutes. */
+void hal_encoder_snapshot(hal_capture_t caps[HAL_NUM_MOTORS], uint32_t *now_us);
 
 /* Feed the hardware watchdog (IWDG on the STM32). The application feeds it once per loop
  * iteration, so a hung main loop resets the MCU with every output off. */

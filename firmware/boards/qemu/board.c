@@ -3,7 +3,8 @@
  * encoders simulated (sim/sim_plant.c) because QEMU models no PWM or capture hardware.
  *   UART0 (0x40004000, IRQ 0 RX / 1 TX): host link, the first -serial of the QEMU command
  *   UART1 (0x40005000, IRQ 2 RX / 3 TX): XBee link, the second -serial (null if not given)
- *   SysTick at 1 kHz from the 25 MHz core clock: time, and one plant period per tick
+ *   SysTick at 1 kHz from the 25 MHz core clock: time; the plant catches up to it
+ *   in hal_encoder_snapshot
  *   CMSDK watchdog (0x40008000): NMI after 0.5 s without a kick, reset after 1 s; with
  *   -no-reboot the reset ends QEMU, so a hung firmware cannot pass a test by staying silent.
  * Why mps2-an385: see firmware/README.md (QEMU machine choice).
@@ -85,13 +86,7 @@ void board_irq_handler(unsigned irq)
     }
 }
 
-void SysTick_Handler(void)
-{
-    ticks_ms++;
-    /* The plant runs the period that just ended at the drive the main loop set after the
-     * previous tick: speed read at k, drive from k, plant [k, k+1), as TactorBank does. */
-    sim_plant_run_period(&plant);
-}
+void SysTick_Handler(void) { ticks_ms++; }
 
 void NMI_Handler(void)
 {
@@ -102,16 +97,6 @@ void NMI_Handler(void)
 void board_fault(void) { semihost_exit(70u); /* EX_SOFTWARE: ends the QEMU run visibly */ }
 
 uint32_t hal_now_ms(void) { return ticks_ms; }
-
-uint32_t hal_now_us(void)
-{
-    /* The capture timebase of this board is the simulated world's clock, which advances one
-     * plant period per tick; SysTick's counter would be host wall time. Why it matters: QEMU
-     * wakes a sleeping vCPU late on a loaded host (measured 20-999 us after the tick), and a
-     * "now" taken from SysTick then ages every encoder stamp by that delay, which made the
-     * switch-hold loop oscillate between 400 and 1000 rad/s. */
-    return plant.period_start_us;
-}
 
 void hal_idle(uint32_t seen_ms)
 {
@@ -149,11 +134,23 @@ void hal_motor_set_mv(unsigned motor, uint16_t mv) { sim_plant_set_mv(&plant, mo
 
 unsigned hal_encoder_marks(void) { return TACTOR_MARKS_PER_REV; }
 
-void hal_encoder_read(unsigned motor, hal_capture_t *out)
+/* The simulated world advances here, in the main loop, up to the tick count: one plant
+ * period per elapsed ms at the drive set after the previous update (speed read at k, drive
+ * from k, plant [k, k+1), as TactorBank does). Doing it in the SysTick handler instead let a
+ * late tick (QEMU wakes the vCPU up to ~1 ms late on a loaded host) land between the reads
+ * and the drive writes of one update. The capture timebase is the plant's own clock: SysTick's
+ * counter is host wall time, and a "now" taken from it aged every stamp by the wake-up delay,
+ * which made the switch-hold loop oscillate between 400 and 1000 rad/s. */
+void hal_encoder_snapshot(hal_capture_t caps[HAL_NUM_MOTORS], uint32_t *now_us)
 {
-    irq_disable(); /* the SysTick handler writes the three words */
-    *out = plant.motor[motor].cap;
-    irq_enable();
+    uint32_t until_us = ticks_ms * 1000u;
+    while ((int32_t)(until_us - plant.period_start_us) > 0) {
+        sim_plant_run_period(&plant);
+    }
+    for (unsigned i = 0; i < HAL_NUM_MOTORS; i++) {
+        caps[i] = plant.motor[i].cap;
+    }
+    *now_us = plant.period_start_us;
 }
 
 void hal_watchdog_kick(void)
@@ -179,11 +176,6 @@ int main(void)
     sim_plant_init(&plant, 0);
     uart_init(HAL_LINK_HOST);
     uart_init(HAL_LINK_XBEE);
-    /* UART above SysTick: the plant step in the SysTick handler must not hold up RX. */
-    for (unsigned irq = 0; irq < 4u; irq++) {
-        NVIC_IPR8(irq) = 0x40u;
-    }
-    SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu) | (0xC0u << 24);
     SYST_RVR = CPU_HZ / 1000u - 1u;
     SYST_CVR = 0u;
     SYST_CSR = SYST_CSR_ENABLE | SYST_CSR_TICKINT | SYST_CSR_CLKSOURCE;

@@ -31,8 +31,6 @@ uint32_t board_now_us(void)
 
 uint32_t hal_now_ms(void) { return board_ticks_ms; }
 
-uint32_t hal_now_us(void) { return board_now_us(); }
-
 void hal_idle(uint32_t seen_ms)
 {
     irq_disable();

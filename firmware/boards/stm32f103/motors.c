@@ -102,11 +102,15 @@ void hal_motor_set_mv(unsigned motor, uint16_t mv)
 
 unsigned hal_encoder_marks(void) { return TACTOR_MARKS_PER_REV; }
 
-void hal_encoder_read(unsigned motor, hal_capture_t *out)
+void hal_encoder_snapshot(hal_capture_t caps[HAL_NUM_MOTORS], uint32_t *now_us)
 {
+    /* About 100 cycles with interrupts masked: an edge meanwhile is stamped 1.5 us late. */
     irq_disable();
-    out->edges = captures[motor].edges;
-    out->last_edge_us = captures[motor].last_edge_us;
-    out->prev_edge_us = captures[motor].prev_edge_us;
+    for (unsigned i = 0; i < HAL_NUM_MOTORS; i++) {
+        caps[i].edges = captures[i].edges;
+        caps[i].last_edge_us = captures[i].last_edge_us;
+        caps[i].prev_edge_us = captures[i].prev_edge_us;
+    }
+    *now_us = board_now_us();
     irq_enable();
 }

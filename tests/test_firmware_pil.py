@@ -1,0 +1,335 @@
+"""Processor in the loop: the real firmware on an emulated Cortex-M3 (QEMU mps2-an385) with
+its motors simulated on the same CPU, driven through the daemon's own link (TcuLink over
+``socket://``). Device-side times come from the firmware's own clock (TELEM device_ms), never
+from the host's, because QEMU's clock follows the host's load.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import itertools
+import shutil
+import socket
+import subprocess
+import time
+from collections.abc import AsyncIterator, Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tactile_hil.firmware_runner import (
+    build_firmware,
+    firmware_qemu_command,
+    start_qemu_tcu,
+    stop_qemu_tcu,
+)
+from tactile_hil.model import Cue, TactileFrame, TactorCommand
+from tactile_hil.tactor.bank import TactorBank
+from tactile_hil.tactor.params import load_tactor_params
+from tactile_hil.tcu import protocol as p
+from tactile_hil.tcu.link import TcuLink
+from tactile_hil.tcu.supervision import LinkState
+from tactile_hil.tcu.transport import Connector, DataCallback, Port, serial_connector
+
+pytestmark = pytest.mark.skipif(
+    shutil.which("qemu-system-arm") is None or shutil.which("arm-none-eabi-gcc") is None,
+    reason="needs qemu-system-arm and gcc-arm-none-eabi (Debian packages; CI installs them)",
+)
+
+TELEM_MS = 5  # fine-grained telemetry: 14 kB/s, within what the emulated UART carries
+PARAMS = p.Params(0, controller=3, kp_per_s=354.0, ki_per_s2=31343.0, telem_period_ms=TELEM_MS)
+STEP_HZ = 111.4  # 700 rad/s, the physics note's reference step
+STEP = TactileFrame(0.0, (TactorCommand(STEP_HZ, 50, 0),) * 16, Cue.DISPLAY)
+
+
+@pytest.fixture(scope="module")
+def elf() -> Path:
+    return build_firmware()
+
+
+@pytest.fixture
+def qemu(elf: Path) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
+    proc, url = start_qemu_tcu(elf)
+    try:
+        yield proc, url
+    finally:
+        stop_qemu_tcu(proc)
+
+
+@dataclass
+class Tap:
+    """Every TELEM the link receives, decoded a second time on the side (the link itself
+    keeps only the newest)."""
+
+    decoder: p.FrameDecoder = field(default_factory=p.FrameDecoder)
+    telems: list[p.Telem] = field(default_factory=list)
+
+    def connector(self, url: str) -> Connector:
+        inner = serial_connector(url)
+
+        async def connect(on_data: DataCallback) -> Port:
+            def both(data: bytes) -> None:
+                self.telems += [m for m in self.decoder.feed(data) if isinstance(m, p.Telem)]
+                on_data(data)
+
+            return await inner(both)
+
+        return connect
+
+
+async def wait_until(cond: Callable[[], object], timeout_s: float = 5.0) -> None:
+    loop = asyncio.get_running_loop()
+    deadline = loop.time() + timeout_s
+    while not cond():
+        if loop.time() > deadline:
+            raise AssertionError("condition not met in time")
+        await asyncio.sleep(0.005)
+
+
+@dataclass
+class Daemon:
+    """What the daemon would submit every 20 ms; None: its loop stalls, nothing is submitted."""
+
+    frame: TactileFrame | None = STEP
+
+
+@contextlib.asynccontextmanager
+async def running(link: TcuLink, daemon: Daemon | None = None) -> AsyncIterator[Daemon]:
+    """Run ``link`` while a task submits ``daemon.frame`` every 20 ms, as the daemon does."""
+    state = daemon or Daemon()
+
+    async def submit() -> None:
+        while True:
+            if state.frame is not None:
+                link.submit(state.frame)
+            await asyncio.sleep(0.02)
+
+    async with asyncio.TaskGroup() as tg:
+        run = tg.create_task(link.run())
+        frames = tg.create_task(submit())
+        try:
+            yield state
+        finally:
+            frames.cancel()
+            await link.close()
+            await run
+
+
+def tapped_link(url: str, tap: Tap) -> TcuLink:
+    return TcuLink(url, connector=tap.connector(url), params=PARAMS)
+
+
+def armed(link: TcuLink) -> bool:
+    t = link.latest_telemetry
+    return t is not None and t.armed
+
+
+async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str]) -> None:
+    tap = Tap()
+    link = tapped_link(qemu[1], tap)
+    async with running(link):
+        await wait_until(lambda: link.state is LinkState.UP)
+        await wait_until(lambda: armed(link))
+        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 650)  # type: ignore[union-attr]
+        await wait_until(lambda: link.stats.frames_acked >= 20)
+        # Every command but those still in flight (the emulated UART takes one QEMU round
+        # trip per byte, and the ack rides on the next TELEM) came back as an ack_seq.
+        stats = link.stats
+        assert stats.frames_acked >= stats.commands_sent - 3 and stats.ack_latency_s is not None
+    t = tap.telems
+    assert all(m.proto_version == 1 for m in t)
+    # At most the one partial TELEM the host joined in the middle of (QEMU has no DTR: the
+    # firmware talks whether or not anyone listens).
+    assert tap.decoder.stats.seq_gaps == 0 and tap.decoder.stats.errors <= 1
+    # PARAMS applied: telemetry every TELEM_MS of device time. When QEMU wakes the vCPU more
+    # than a tick late (a loaded host) the firmware skips that update, and the TELEM due in it
+    # comes 1 ms later: allow a few of those.
+    gaps = [b.device_ms - a.device_ms for a, b in zip(t[-40:], t[-39:], strict=False)]
+    assert sum(g == TELEM_MS for g in gaps) >= 0.8 * len(gaps) and max(gaps) <= TELEM_MS + 2
+    spinning = [m for m in t if m.state & p.STATE_ARMED and min(m.speed_drad_s) > 6500]
+    assert spinning and all(0 < d <= 250 for m in spinning for d in m.drive_20mv)
+    assert t[0].trip_count == 0 and spinning[-1].rx_errors == 0
+
+
+async def test_watchdog_in_device_time(qemu: tuple[object, str]) -> None:
+    tap = Tap()
+    link = tapped_link(qemu[1], tap)
+    async with running(link) as daemon:
+        await wait_until(lambda: armed(link) and min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
+        daemon.frame = None  # the daemon's loop stalls: the link stops sending (it never
+        # heartbeats on its own while armed without a fresh frame)
+        await wait_until(lambda: link.latest_telemetry.watchdog_tripped)  # type: ignore[union-attr]
+        n_trip = len(tap.telems)
+        daemon.frame = STEP
+        await wait_until(lambda: armed(link))  # re-armed with the new token
+        assert link.latest_telemetry is not None and link.latest_telemetry.trip_count == 1
+    t = tap.telems[:n_trip]
+    trip = next(i for i, m in enumerate(t) if m.state & p.STATE_TRIPPED)
+    last_rx = next(i for i in range(trip, 0, -1) if t[i].rx_frames != t[i - 1].rx_frames)
+    # The last host frame arrived after TELEM last_rx-1 and by TELEM last_rx; the trip
+    # happened after TELEM trip-1 and by TELEM trip.
+    after_ms, by_ms = t[last_rx - 1].device_ms, t[last_rx].device_ms
+    assert t[trip].device_ms - after_ms <= 250 + TELEM_MS  # off within 250 ms, every time
+    assert t[trip - 1].device_ms - by_ms < 250  # and not earlier than the watchdog
+    assert all(d == 0 for d in t[trip].drive_20mv) and t[trip].trip_count == 1
+    assert not t[trip].state & p.STATE_ARMED
+    # First stage: the display-lost pattern from lost_warn_ms (100 ms) on, until the trip.
+    lost = [m for m in t[last_rx:trip] if m.state & p.STATE_DISPLAY_LOST]
+    assert lost and lost[0].device_ms - after_ms >= 100
+    assert lost[-1].device_ms == t[trip - 1].device_ms
+    # Motors shorted after the trip: speeds fall until the link re-arms.
+    latched = itertools.takewhile(lambda m: m.state & p.STATE_TRIPPED, tap.telems[trip:])
+    tripped = [max(m.speed_drad_s) for m in latched]
+    assert len(tripped) >= 2 and tripped[-1] < tripped[0]
+
+
+def raw_client(url: str) -> socket.socket:
+    host, port = url.removeprefix("socket://").split(":")
+    return socket.create_connection((host, int(port)), timeout=2.0)
+
+
+def read_telems(sock: socket.socket, decoder: p.FrameDecoder, for_s: float) -> list[p.Telem]:
+    out: list[p.Telem] = []
+    deadline = time.monotonic() + for_s
+    sock.settimeout(0.05)
+    while time.monotonic() < deadline:
+        with contextlib.suppress(TimeoutError):
+            out += [m for m in decoder.feed(sock.recv(4096)) if isinstance(m, p.Telem)]
+    return out
+
+
+def test_garbage_on_the_line(qemu: tuple[object, str]) -> None:
+    rng = np.random.default_rng(7)
+    cmd = p.CmdAll(9, freq_dhz=(1114,) * 16, on_10ms=(5,) * 16, off_10ms=(0,) * 16)
+    flipped = bytearray(p.encode(cmd))
+    flipped[20] ^= 0x10
+    stream = (
+        bytes(rng.integers(0, 256, 1500, dtype=np.uint8))  # random, with 0x00s: many runs
+        + bytes(flipped)
+        + b"\x41" * 300  # oversize
+        + p.encode(p.Arm(8, True, 0))
+        + b"\x13\x37"  # garbage without a 0x00 right before a frame
+        + p.encode(cmd)
+    )
+    reference = p.FrameDecoder()
+    assert len(reference.feed(stream)) == 2
+    with raw_client(qemu[1]) as sock:
+        dec = p.FrameDecoder()
+        sock.sendall(stream)
+        t: list[p.Telem] = []
+        deadline = time.monotonic() + 5.0  # the emulated UART moves about 15 kB/s
+        while not (t and t[-1].ack_seq == 9) and time.monotonic() < deadline:
+            t += read_telems(sock, dec, 0.05)
+    last = t[-1]
+    # The firmware's C receiver counts exactly what the Python codec counts on these bytes.
+    assert (last.rx_frames, last.rx_errors) == (2, reference.stats.errors)
+    assert reference.stats.errors >= 5
+    assert last.ack_seq == 9 and last.state & p.STATE_ARMED
+    assert dec.stats.errors == 0  # and nothing came back garbled
+
+
+async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str]) -> None:
+    url = qemu[1]
+    with raw_client(url) as sock:  # a host that arms, commands, then vanishes mid-flight
+        dec = p.FrameDecoder()
+        cmd = p.CmdAll(2, freq_dhz=(1114,) * 16, on_10ms=(5,) * 16, off_10ms=(0,) * 16)
+        sock.sendall(p.encode(p.Params(0, 3, 354.0, 31343.0, TELEM_MS, 100)))
+        sock.sendall(p.encode(p.Arm(1, True, 0)) + p.encode(cmd))
+        before = read_telems(sock, dec, 0.2)
+    assert before[-1].state & p.STATE_ARMED and before[-1].ack_seq == 2
+    await asyncio.sleep(0.5)  # the firmware keeps running alone and trips
+    tap = Tap()
+    link = tapped_link(url, tap)
+    async with running(link):
+        await wait_until(lambda: armed(link))
+        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
+    first = tap.telems[0]
+    assert first.device_ms > before[-1].device_ms + 250  # same boot: its clock went on
+    assert first.trip_count == 1 and first.state & p.STATE_TRIPPED
+    assert link.stats.device_resets == 0
+
+
+def python_step(duration_s: float) -> np.ndarray:
+    """Measured speed per ms of the fake TCU's motor for the same step (rad/s)."""
+    bank = TactorBank(load_tactor_params("set-a"), n=1, controller=3)
+    trace = bank.trace(np.array([2 * np.pi * STEP_HZ]), duration_s)
+    return trace.measured_rad_s[:, 0]
+
+
+def rise_ms(times_ms: np.ndarray, speed: np.ndarray, level: float) -> float:
+    """First time ``speed`` crosses ``level``, linearly interpolated between samples."""
+    k = int(np.argmax(speed >= level))
+    assert k > 0, "no crossing"
+    frac = (level - speed[k - 1]) / (speed[k] - speed[k - 1])
+    return float(times_ms[k - 1] + frac * (times_ms[k] - times_ms[k - 1]))
+
+
+async def test_step_response_matches_the_python_fake(qemu: tuple[object, str]) -> None:
+    tap = Tap()
+    link = tapped_link(qemu[1], tap)
+    async with running(link, Daemon(TactileFrame.all_off(0.0))) as daemon:
+        # Step only once armed with PARAMS applied, so the TELEMs around it are 5 ms apart.
+        await wait_until(lambda: armed(link) and len(tap.telems) > 10)
+        await wait_until(lambda: tap.telems[-1].device_ms - tap.telems[-2].device_ms == TELEM_MS)
+        start = len(tap.telems)
+        daemon.frame = STEP
+        await wait_until(lambda: len(tap.telems) > start + 300 // TELEM_MS)
+    t = tap.telems[start:]
+    on = next(i for i, m in enumerate(t) if m.drive_20mv[0] > 0)
+    assert on > 0  # telemetry from before the step
+    # The step began between these two TELEMs: take the middle, +-TELEM_MS/2.
+    t0 = (t[on - 1].device_ms + t[on].device_ms) / 2
+    ms = np.array([m.device_ms - t0 for m in t], dtype=float)
+    fw = np.array([m.speed_drad_s for m in t]) / 10.0  # (samples, 16) rad/s
+    ref = python_step(0.4)  # the fake TCU's speed at each 1 ms tick
+    ref_ms = np.arange(len(ref), dtype=float)
+    target = 2 * np.pi * STEP_HZ
+    # All 16 motors are the same motor: they must agree with each other exactly.
+    assert np.all(fw == fw[:, :1])
+    late = ms >= 100
+    # Tolerances: the rise to 90 % by TELEM_MS/2 (alignment) + 3 ms (the firmware's plant
+    # integrates 2 substeps per ms where the Python's does 20, which moves the first marks by
+    # some us, and the measured speed only changes at marks); the peak by 2 % and the
+    # steady mean by 1 % of the target.
+    fw_rise = rise_ms(ms, fw[:, 0], 0.9 * target)
+    assert abs(fw_rise - rise_ms(ref_ms, ref, 0.9 * target)) <= TELEM_MS / 2 + 3
+    assert abs(fw[ms <= 100, 0].max() - ref[:100].max()) <= 0.02 * target
+    assert abs(fw[late, 0].mean() - ref[100:300].mean()) <= 0.01 * target
+    assert fw[late, 0].max() - fw[late, 0].min() <= 0.05 * target
+
+
+def test_xbee_uart_carries_the_same_protocol(elf: Path) -> None:
+    """UART1 is the XBee link: a host there is answered there."""
+    ports = []
+    for _ in range(2):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            ports.append(s.getsockname()[1])
+    xbee = f"tcp:127.0.0.1:{ports[1]},server=on,wait=off"
+    proc = subprocess.Popen(
+        firmware_qemu_command(elf, ports[0], "-serial", xbee),
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 5.0
+        while True:
+            try:
+                sock = socket.create_connection(("127.0.0.1", ports[1]), timeout=2.0)
+                break
+            except OSError:
+                assert time.monotonic() < deadline, "QEMU did not listen on UART1"
+                time.sleep(0.02)
+        with sock:
+            dec = p.FrameDecoder()
+            sock.sendall(p.encode(p.Arm(0, True, 0)))
+            t = read_telems(sock, dec, 0.3)
+        # Armed, answered on UART1; with no more frames it then trips there, as on UART0.
+        assert t[0].rx_frames == 1 and any(m.state & p.STATE_ARMED for m in t)
+    finally:
+        proc.kill()
+        proc.wait()
