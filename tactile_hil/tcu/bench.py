@@ -18,6 +18,7 @@ from tactile_hil.model import Cue, TactileFrame, TactorCommand
 from tactile_hil.tactor.bank import TactorBank
 from tactile_hil.tactor.params import load_tactor_params
 from tactile_hil.tcu import protocol as p
+from tactile_hil.tcu import xbee
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import serial_connector
@@ -37,6 +38,22 @@ def codec_figures(n: int = 5000) -> dict[str, object]:
     return {
         "encode_command_per_s": round(n / (t1 - t0)),
         "decode_cmd_all_per_s": round(n / (t2 - t1)),
+    }
+
+
+def xbee_codec_figures(n: int = 5000) -> dict[str, object]:
+    """TX16 frames (one CMD_ALL each, AP=2) built and parsed per second, and their size."""
+    cmd = p.encode_command(_FRAME, 0)
+    t0 = time.perf_counter()
+    wire = b"".join(xbee.encode(xbee.Tx16(i % 255 + 1, 2, cmd)) for i in range(n))
+    t1 = time.perf_counter()
+    parsed = xbee.ApiParser(escaped=True).feed(wire)
+    t2 = time.perf_counter()
+    assert len(parsed) == n
+    return {
+        "xbee_tx16_encode_per_s": round(n / (t1 - t0)),
+        "xbee_api_parse_per_s": round(n / (t2 - t1)),
+        "xbee_tx16_cmd_all_bytes": len(wire) // n,
     }
 
 
@@ -98,6 +115,7 @@ def bench_figures() -> dict[str, object]:
     """All TCU-link figures; pty numbers are software overhead, not link limits."""
     figures: dict[str, object] = {}
     figures.update(codec_figures())
+    figures.update(xbee_codec_figures())
     figures.update(link_frames_per_s())
     figures.update(fake_tcu_step_cost())
     figures.update(asyncio.run(_link_with_fake()))
