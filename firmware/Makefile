@@ -8,6 +8,7 @@
 TACTOR_SET ?= set-a
 ROOT := ..
 VECTORS := $(ROOT)/tests/vectors/tcu-frames.json
+CTL_VECTORS := $(ROOT)/tests/vectors/tactor-controller.json
 TACTOR_YAML := $(ROOT)/config/tactors/$(TACTOR_SET).yaml
 PYTHON ?= python3
 B := build
@@ -33,7 +34,11 @@ $(GEN)/tactor_params.h: $(TACTOR_YAML) tools/tactor_yaml_to_c.py
 	@mkdir -p $(@D)
 	$(PYTHON) tools/tactor_yaml_to_c.py $< $@
 
-GEN_HDR := $(GEN)/tcu_frames_vectors.h $(GEN)/tactor_params.h
+$(GEN)/tactor_controller_vectors.h: $(CTL_VECTORS) tools/controller_to_c.py
+	@mkdir -p $(@D)
+	$(PYTHON) tools/controller_to_c.py $< $@
+
+GEN_HDR := $(GEN)/tcu_frames_vectors.h $(GEN)/tactor_params.h $(GEN)/tactor_controller_vectors.h
 
 # --- host tests --------------------------------------------------------------------------
 HOST_CC ?= gcc

@@ -14,9 +14,6 @@
 #define DECAY (1.0 - X_ * (1.0 - X_ / 2.0 * (1.0 - X_ / 3.0 * (1.0 - X_ / 4.0 * \
                (1.0 - X_ / 5.0 * (1.0 - X_ / 6.0))))))
 
-/* Switch-hold's bound on kp x age (rad) and the power of its scale on ki: AGE_MARGIN and
- * KI_SCALE_POWER of control.py (the power 1.5 is built into ctl_pow15). */
-#define AGE_MARGIN 0.35f
 
 const ctl_model_t CTL_MODEL = {
     .inv_gain = CTL_GAIN(INV_GAIN),
@@ -59,8 +56,10 @@ bool ctl_gains_from_params(const ctl_model_t *m, uint8_t law, float kp_per_s, fl
     out->tau_kp = CTL_VAL_FROM_FLOAT(m->tau_s * kp_per_s);
     /* kp age <= AGE_MARGIN  <=>  age <= AGE_MARGIN / kp; kp <= 0 never scales (control.py
      * floors kp age at 1e-9). */
-    float limit_2us = kp_per_s > 0.0f ? AGE_MARGIN / kp_per_s * 2e6f : 4e9f;
-    out->age_limit_2us = limit_2us >= 4e9f ? UINT32_MAX : (uint32_t)(limit_2us + 0.5f);
+    /* In 1/256 half-us: whole half-us would round 1977.4 to 1977, a 2e-4 error in the gain
+     * scale. Saturating is exact: past 8 s the limit is never reached (ages stop at 0.1 s). */
+    float limit_q8 = kp_per_s > 0.0f ? CTL_AGE_MARGIN / kp_per_s * 2e6f * 256.0f : 4e9f;
+    out->age_limit_q8 = limit_q8 >= 4e9f ? UINT32_MAX : (uint32_t)(limit_q8 + 0.5f);
     return true;
 }
 
@@ -110,23 +109,25 @@ static ctl_t estimate(const ctl_model_t *m, const ctl_state_t *s, ctl_t measured
     return max0(CTL_MULK(m->decay, s->omega_hat) + CTL_MULK(m->one_minus_decay, omega_inf));
 }
 
-/* _switch_hold of control.py: the one-period deadbeat voltage until it is inside the supply
- * range, then V_ss + V_i + K_v e with conditional integration, gains shrunk with the age of
- * the measurement. Returns the unclamped voltage. */
+/* _switch_hold of control.py (docs/tactor-control.md §3): the one-period deadbeat voltage
+ * until it is inside the supply range, then V_ss + V_i + K_v e with conditional integration,
+ * gains shrunk with the age of the measurement. Returns the unclamped voltage. */
 static ctl_t switch_hold(const ctl_model_t *m, const ctl_gains_t *g, ctl_state_t *s, bool on,
                          ctl_t target, ctl_t measured, uint32_t age_2us)
 {
     ctl_t omega_hat = estimate(m, s, measured, age_2us);
     ctl_t feedback = measured > 0 ? measured : omega_hat;
-    ctl_t scale = ctl_ratio_capped(g->age_limit_2us, age_2us);
+    ctl_t scale = ctl_age_scale(g->age_limit_q8, age_2us);
     ctl_k_t k_v = CTL_MUL(max0(CTL_MUL(g->tau_kp, scale) - CTL_ONE), m->inv_gain);
     ctl_k_t k_iv = CTL_MUL(ctl_pow15(scale), g->ki_v);
     ctl_t v_ss = CTL_MULK(m->inv_gain, target) + m->v_friction;
     ctl_t err = target - feedback;
     ctl_t v_hold = v_ss + s->integ_v + CTL_MULK(k_v, err);
-    bool winding = (v_hold >= m->v_max && err > 0) || (v_hold <= 0 && err < 0);
     bool holding = s->hold && target == s->ref;
-    ctl_t step = holding && !winding ? CTL_MULK(k_iv, err) : 0;
+    /* Conditional integration: the correction moves only while the hold voltage is inside
+     * the supply range. */
+    bool integrate = holding && v_hold > 0 && v_hold < m->v_max;
+    ctl_t step = integrate ? CTL_MULK(k_iv, err) : 0;
     ctl_t v_db = CTL_MULK(m->db_target, target) - CTL_MULK(m->db_measured, omega_hat) +
                  m->v_friction + s->integ_v;
     bool reachable = v_db >= 0 && v_db <= m->v_max;

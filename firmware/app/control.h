@@ -26,6 +26,12 @@
 #define CTL_SWITCH_HOLD 3u
 #define CTL_COUNT 4u
 
+/* Switch-hold's bound on kp x measurement age (rad): AGE_MARGIN of control.py. Its
+ * KI_SCALE_POWER (1.5) is built into ctl_pow15; tests/test_control.c checks both against the
+ * reference vectors. */
+#define CTL_AGE_MARGIN 0.35f
+#define CTL_KI_SCALE_POWER 1.5
+
 /* Model constants of the controllers (LawConstants): nominal parameter set, 1 ms period. */
 typedef struct {
     ctl_k_t inv_gain;    /* 1/G, V per rad/s */
@@ -48,7 +54,7 @@ typedef struct {
     ctl_k_t kp_v;          /* eq 9/10: tau kp / G, V per rad/s */
     ctl_k_t ki_v;          /* tau ki dt / G, V per rad/s per update */
     ctl_t tau_kp;          /* switch-hold: tau kp, dimensionless */
-    uint32_t age_limit_2us; /* switch-hold: age at which kp age = AGE_MARGIN, half us */
+    uint32_t age_limit_q8; /* switch-hold: age at which kp age = AGE_MARGIN, 1/256 half-us */
 } ctl_gains_t;
 
 /* Per-motor memory (LawState): the integral as a voltage, the switch-hold phase, the previous

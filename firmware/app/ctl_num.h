@@ -32,10 +32,11 @@ typedef float ctl_k_t; /* a gain */
 #define CTL_VAL_FROM_FLOAT(f) (f)
 #define CTL_GAIN_FROM_FLOAT(f) (f)
 
-/* min(1, limit / age) for two ages in the same unit, limit > 0. */
-static inline ctl_t ctl_ratio_capped(uint32_t limit, uint32_t age)
+/* min(1, limit / age), limit in 1/256 of age's unit. */
+static inline ctl_t ctl_age_scale(uint32_t limit_q8, uint32_t age)
 {
-    return age <= limit ? 1.0f : (float)limit / (float)age;
+    float limit = (float)limit_q8 * (1.0f / 256.0f);
+    return (float)age <= limit ? 1.0f : limit / (float)age;
 }
 
 /* s^1.5 for s in [0, 1]. */
@@ -61,9 +62,17 @@ typedef int32_t ctl_k_t; /* Q4.28 */
 #define CTL_VAL_FROM_FLOAT(f) ((int32_t)((f) * 65536.0f))
 #define CTL_GAIN_FROM_FLOAT(f) ((int32_t)((f) * 268435456.0f))
 
-static inline ctl_t ctl_ratio_capped(uint32_t limit, uint32_t age)
+static inline ctl_t ctl_age_scale(uint32_t limit_q8, uint32_t age)
 {
-    return age <= limit ? CTL_ONE : (int32_t)(((uint64_t)limit << 16) / age);
+    if (((uint64_t)age << 8) <= limit_q8) {
+        return CTL_ONE;
+    }
+    /* A 32-bit UDIV when the numerator fits (kp above 2.7 /s), else the 64-bit library
+     * division, which costs ten times as much. */
+    if (limit_q8 < (1u << 24)) {
+        return (int32_t)((limit_q8 << 8) / age);
+    }
+    return (int32_t)(((uint64_t)limit_q8 << 8) / age);
 }
 
 /* Integer square root of a 32-bit number, bit by bit (16 rounds of shifts and compares). */

@@ -6,6 +6,7 @@
 #include "control.h"
 #include "sim_plant.h"
 #include "speed_est.h"
+#include "tactor_controller_vectors.h"
 #include "tactor_params.h"
 
 static double volts(ctl_t v) { return (double)CTL_TO_MILLI(v) * 1e-3; }
@@ -91,8 +92,89 @@ static void closed_loop_steps(void)
            closed_step(CTL_EQ10, 700.0, 300).final_rad_s);
 }
 
+#ifdef CTL_FLOAT
+static ctl_t to_ctl(double x) { return (float)x; }
+static double from_ctl(ctl_t v) { return (double)v; }
+static double from_gain(ctl_k_t k) { return (double)k; }
+/* float32 reaches the file's own tolerances. */
+#define TOL_V VEC_TOL_V
+#define TOL_STATE_ABS 1e-5 /* V or rad/s: the relative bound alone is void near 0 */
+#define TOL_GAIN_REL 1e-6
+#else
+static ctl_t to_ctl(double x) { return (int32_t)lround(x * 65536.0); }
+static double from_ctl(ctl_t v) { return (double)v / 65536.0; }
+static double from_gain(ctl_k_t k) { return (double)k / 268435456.0; }
+/* Q16.16: values resolve 15 uV or 15 urad/s, gains 4e-9 (Q4.28) */
+#define TOL_V 2e-3
+#define TOL_STATE_ABS 2e-3
+#define TOL_GAIN_REL 1e-6
+#endif
+
+static int close_rel(double got, double want, double rel, double abs_floor)
+{
+    return fabs(got - want) <= abs_floor + rel * fabs(want);
+}
+
+/* The model constants the firmware derives from the YAML at build time are those the Python
+ * derived from it (tactile_hil.tactor.params). */
+static void model_matches_python(void)
+{
+    const ctl_model_t *m = &CTL_MODEL;
+    CHECK(close_rel(from_gain(m->inv_gain), VEC_K_INV_GAIN_V_S_PER_RAD, TOL_GAIN_REL, 0));
+    CHECK(close_rel(from_ctl(m->v_friction), VEC_K_V_FRICTION_V, 0, 2e-5));
+    CHECK(close_rel(from_ctl(m->v_max), VEC_K_V_MAX_V, 0, 2e-5));
+    CHECK(close_rel(from_gain(m->decay), VEC_K_DECAY, TOL_GAIN_REL, 0));
+    CHECK(close_rel((double)m->tau_s, VEC_K_TAU_S, 1e-6, 0));
+    CHECK(close_rel((double)m->dt_s, VEC_K_DT_S, 1e-6, 0));
+    CHECK(close_rel((double)CTL_AGE_MARGIN, VEC_K_AGE_MARGIN, 1e-6, 0));
+    CHECK(VEC_K_KI_SCALE_POWER == CTL_KI_SCALE_POWER);
+}
+
+/* Every case of tests/vectors/tactor-controller.json, replayed in order from a zero state. */
+static void reference_vectors(void)
+{
+    double worst_v = 0.0;
+    for (size_t c = 0; c < sizeof VEC_CASES / sizeof VEC_CASES[0]; c++) {
+        const vec_case_t *vc = &VEC_CASES[c];
+        ctl_gains_t g;
+        CHECK(ctl_gains_from_params(&CTL_MODEL, vc->controller, vc->kp, vc->ki, &g));
+        ctl_state_t s;
+        ctl_reset(&s);
+        /* eq 9/10 keep I (rad) as the voltage tau ki I / G */
+        double integ_scale = vc->controller == CTL_EQ9 || vc->controller == CTL_EQ10
+                                 ? VEC_K_TAU_S * (double)vc->ki * VEC_K_INV_GAIN_V_S_PER_RAD
+                                 : 1.0;
+        int bad = 0;
+        for (size_t k = 0; k < vc->n && bad < 3; k++) {
+            const vec_step_t *st = &vc->steps[k];
+            CHECK(st->in[3] == VEC_K_DT_S);
+            uint32_t age_2us = (uint32_t)lround(st->in[2] * 2e6);
+            double v = from_ctl(ctl_step(&CTL_MODEL, &g, &s, to_ctl(st->in[0]), to_ctl(st->in[1]),
+                                         age_2us));
+            double integ = from_ctl(s.integ_v);
+            double want_integ = st->out[1] * integ_scale;
+            int ok = fabs(v - st->out[0]) <= TOL_V &&
+                     close_rel(integ, want_integ, VEC_TOL_STATE_REL, TOL_STATE_ABS) &&
+                     (s.hold ? 1.0 : 0.0) == st->out[2] &&
+                     (vc->controller != CTL_SWITCH_HOLD ||
+                      close_rel(from_ctl(s.omega_hat), st->out[3], VEC_TOL_STATE_REL,
+                                TOL_STATE_ABS));
+            CHECK_MSG(ok, "%s (%u marks) step %zu: V %.5f want %.5f, integ %.6f want %.6f, "
+                      "hold %d want %.0f, omega_hat %.4f want %.4f",
+                      vc->name, vc->marks, k, v, st->out[0], integ, want_integ, s.hold,
+                      st->out[2], from_ctl(s.omega_hat), st->out[3]);
+            bad += !ok;
+            worst_v = fmax(worst_v, fabs(v - st->out[0]));
+        }
+    }
+    printf("  reference vectors: largest drive difference %.2e V (tolerance %.0e V)\n", worst_v,
+           TOL_V);
+}
+
 void test_control(void)
 {
+    model_matches_python();
+    reference_vectors();
     open_loop_values();
     params_validation();
     closed_loop_steps();
