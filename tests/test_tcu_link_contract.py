@@ -335,3 +335,24 @@ async def test_unknown_protocol_version_is_never_armed() -> None:
         assert link.latest_telemetry is None
     assert link.stats.arms_sent == 1  # only close()'s disarm
     assert ports[0].written.stats.frames == link.stats.frames_sent
+
+
+async def test_cancelled_link_turns_outputs_off(tmp_path: Path) -> None:
+    tcu = ProcTcu("pty", tmp_path)
+    await tcu.start()
+    link = make_link(tcu)
+    try:
+        task = asyncio.create_task(link.run())
+        for _ in range(200):
+            link.submit(FRAME)
+            await asyncio.sleep(0.02)
+            if (t := link.latest_telemetry) is not None and t.armed:
+                break
+        task.cancel()  # e.g. the daemon's task group failing: no close() call
+        with contextlib.suppress(asyncio.CancelledError):
+            await task
+        assert task.cancelled() and link.state is LinkState.DOWN
+        await wait_until(lambda: "disarmed" in kinds(tcu.events()))
+    finally:
+        await tcu.kill()
+    assert kinds(tcu.events())[-2:] == ["all_off", "disarmed"]

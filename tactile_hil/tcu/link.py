@@ -208,7 +208,7 @@ class TcuLink:
         self._port = None
         self._telem_s = None
         # Let the transport finish closing (its connection_lost runs as a task).
-        with contextlib.suppress(TimeoutError, asyncio.CancelledError):
+        with contextlib.suppress(TimeoutError):
             await asyncio.wait_for(asyncio.shield(port.lost), SHUTDOWN_DRAIN_S)
 
     async def _serve(self, port: Port) -> None:
