@@ -4,6 +4,7 @@
 #   make all     both ARM images, then their flash/RAM use
 #   make qemu    the QEMU image only (tactile_hil/firmware_runner.py calls this)
 #   make bench   cost of one 16-motor control update under QEMU -icount (README "Timing budget")
+#   make bench-images  the two benchmark images only (tactile_hil/firmware_runner.py runs them)
 
 TACTOR_SET ?= set-a
 ROOT := ..
@@ -22,7 +23,7 @@ APP_SRC := app/cobs.c app/crc16.c app/protocol.c app/rhythm.c app/supervisor.c \
 HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests/test_rhythm.c \
                  tests/test_supervisor.c tests/test_tcu.c tests/test_control.c sim/sim_plant.c
 
-.PHONY: all test qemu stm32f103 bench size clean
+.PHONY: all test qemu stm32f103 bench bench-images size clean
 all: qemu stm32f103 size
 
 # --- generated headers -------------------------------------------------------------------
@@ -102,7 +103,9 @@ size: $(B)/qemu/tcu.elf $(B)/stm32f103/tcu.elf
 
 QEMU_BENCH = timeout 60 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial null \
              -semihosting-config enable=on,target=native -icount shift=0 -kernel
-bench: $(B)/qemu/bench_fixed.elf $(B)/qemu/bench_float.elf
+bench-images: $(B)/qemu/bench_fixed.elf $(B)/qemu/bench_float.elf
+
+bench: bench-images
 	@echo "== Q16.16"; $(QEMU_BENCH) $(B)/qemu/bench_fixed.elf < /dev/null
 	@echo "== float"; $(QEMU_BENCH) $(B)/qemu/bench_float.elf < /dev/null
 
