@@ -9,7 +9,6 @@ from __future__ import annotations
 import asyncio
 import dataclasses
 import os
-import signal
 import time
 from dataclasses import dataclass, field
 from typing import TextIO
@@ -237,33 +236,27 @@ class Daemon:
         loop = asyncio.get_running_loop()
         started = self.started_s = self._last_tick_s = loop.time()
         self.link = link
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            loop.add_signal_handler(sig, self.request_stop, signal.Signals(sig).name)
-        try:
-            async with asyncio.TaskGroup() as tg:
-                link_task = tg.create_task(link.run(), name="tcu-side")
-                workers = [
-                    tg.create_task(self._sim_side(), name="sim-side"),
-                    tg.create_task(self._logic_side(link), name="logic-side"),
-                ]
-                workers.append(tg.create_task(self._monitor(link), name="monitor"))
-                workers.append(tg.create_task(watchdog_forever(self.notifier, self.healthy)))
-                if self.recorder is not None:
-                    workers.append(tg.create_task(flush_forever(self.recorder), name="flush"))
-                if live is not None:
-                    workers.append(tg.create_task(self._live_view(live, link), name="live"))
-                self.notifier.ready(f"flying {self.settings.aircraft}")
-                stop = tg.create_task(self._stop.wait(), name="stop")
-                await asyncio.wait([stop, link_task], return_when=asyncio.FIRST_COMPLETED)
-                for task in workers:
-                    task.cancel()
-                self.notifier.stopping()
-                # Motors off before anything closes (the brief: SIGINT/SIGTERM -> all-off).
-                await link.close()
-                link_task.cancel()
-        finally:
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                loop.remove_signal_handler(sig)
+        async with asyncio.TaskGroup() as tg:
+            link_task = tg.create_task(link.run(), name="tcu-side")
+            workers = [
+                tg.create_task(self._sim_side(), name="sim-side"),
+                tg.create_task(self._logic_side(link), name="logic-side"),
+            ]
+            workers.append(tg.create_task(self._monitor(link), name="monitor"))
+            workers.append(tg.create_task(watchdog_forever(self.notifier, self.healthy)))
+            if self.recorder is not None:
+                workers.append(tg.create_task(flush_forever(self.recorder), name="flush"))
+            if live is not None:
+                workers.append(tg.create_task(self._live_view(live, link), name="live"))
+            self.notifier.ready(f"flying {self.settings.aircraft}")
+            stop = tg.create_task(self._stop.wait(), name="stop")
+            await asyncio.wait([stop, link_task], return_when=asyncio.FIRST_COMPLETED)
+            for task in workers:
+                task.cancel()
+            self.notifier.stopping()
+            # Motors off before anything closes (the brief: SIGINT/SIGTERM -> all-off).
+            await link.close()
+            link_task.cancel()
         self.summary.wall_s = loop.time() - started
         self.summary.frames_sent = link.stats.frames_sent
         self.summary.frames_acked = link.stats.frames_acked

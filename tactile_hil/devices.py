@@ -11,6 +11,7 @@ import ctypes
 import os
 import signal
 import sys
+from collections.abc import Awaitable, Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,20 +27,25 @@ START_TIMEOUT_S = 20.0
 
 @dataclass(slots=True)
 class TcuProcess:
-    """A TCU the daemon reaches at ``url``, and the child process behind it if any."""
+    """A TCU the daemon reaches at ``url``, and how to stop the child process behind it."""
 
     url: str
-    proc: asyncio.subprocess.Process | None = None
+    stop_child: Callable[[], Awaitable[None]] | None = None
 
     async def stop(self) -> None:
-        if self.proc is None or self.proc.returncode is not None:
-            return
-        self.proc.terminate()
-        try:
-            await asyncio.wait_for(self.proc.wait(), 5.0)
-        except TimeoutError:
-            self.proc.kill()
-            await self.proc.wait()
+        if self.stop_child is not None:
+            await self.stop_child()
+
+
+async def _terminate(proc: asyncio.subprocess.Process) -> None:
+    if proc.returncode is not None:
+        return
+    proc.terminate()
+    try:
+        await asyncio.wait_for(proc.wait(), 5.0)
+    except TimeoutError:
+        proc.kill()
+        await proc.wait()
 
 
 def _die_with_parent() -> None:
@@ -71,7 +77,7 @@ async def start_fake_tcu(extra_args: list[str] | None = None) -> TcuProcess:
         raise TransportUnavailable(f"fake TCU failed to start (said {text!r})")
     path = text.removeprefix("PTY ")
     log.info("fake_tcu_started", pid=proc.pid, pty=path)
-    return TcuProcess(url=path, proc=proc)
+    return TcuProcess(url=path, stop_child=lambda: _terminate(proc))
 
 
 async def open_tcu(spec: str) -> TcuProcess:
@@ -79,10 +85,15 @@ async def open_tcu(spec: str) -> TcuProcess:
     if spec == "fake":
         return await start_fake_tcu()
     if spec == "qemu":
-        from tactile_hil.firmware_runner import start_qemu_tcu
+        from tactile_hil.firmware_runner import start_qemu_tcu, stop_qemu_tcu
 
-        proc, url = await start_qemu_tcu()
-        return TcuProcess(url=url, proc=proc)
+        # Building the image and waiting for QEMU to listen block: keep them off the loop.
+        qemu, url = await asyncio.to_thread(start_qemu_tcu)
+
+        async def stop_qemu() -> None:
+            await asyncio.to_thread(stop_qemu_tcu, qemu)
+
+        return TcuProcess(url=url, stop_child=stop_qemu)
     if "://" not in spec and not Path(spec).exists():
         raise TransportUnavailable(f"TCU port {spec!r} does not exist")
     return TcuProcess(url=spec)

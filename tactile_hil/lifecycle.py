@@ -32,6 +32,7 @@ from tactile_hil.tcu.link import TcuLink
 log = structlog.get_logger("tactile_hil.lifecycle")
 
 SettingsLoader = Callable[[], RunSettings]
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
 
 def default_state_dir() -> Path:
@@ -88,6 +89,20 @@ async def serve(load: SettingsLoader, live: TextIO | None) -> Summary:
 
     Raises ConfigError, AlreadyRunning, TransportUnavailable before the run starts.
     """
+    loop = asyncio.get_running_loop()
+    early: list[str] = []
+    # Until the daemon runs, a SIGINT/SIGTERM is remembered, then honoured at once: a
+    # Ctrl-C during start-up still stops the TCU cleanly rather than raising mid-build.
+    for sig in STOP_SIGNALS:
+        loop.add_signal_handler(sig, early.append, sig.name)
+    try:
+        return await _serve(load, live, early)
+    finally:
+        for sig in (*STOP_SIGNALS, signal.SIGHUP):
+            loop.remove_signal_handler(sig)
+
+
+async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) -> Summary:
     settings = load()
     pipeline = build_pipeline(settings)
     sim = build_sim_side(settings)
@@ -114,11 +129,12 @@ async def serve(load: SettingsLoader, live: TextIO | None) -> Summary:
             handlers = {"status": status, "stop": stop, "reload": reload}
             loop = asyncio.get_running_loop()
             loop.add_signal_handler(signal.SIGHUP, reloader.reload)
-            try:
-                async with ControlServer(paths.control_socket, handlers):
-                    return await daemon.run(link, live)
-            finally:
-                loop.remove_signal_handler(signal.SIGHUP)
+            for sig in STOP_SIGNALS:
+                loop.add_signal_handler(sig, daemon.request_stop, sig.name)
+            if early:
+                daemon.request_stop(early[0])
+            async with ControlServer(paths.control_socket, handlers):
+                return await daemon.run(link, live)
         finally:
             await tcu.stop()
             recorder.close()

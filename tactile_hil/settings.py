@@ -34,6 +34,9 @@ class RunSettings(StrictModel):
     xplane_version: Literal["auto", "11", "12"] = "auto"
     # RREF subscription rate; X-Plane sends at most one reply per frame it draws.
     xplane_rate_hz: int = Field(default=50, ge=1, le=200)
+    # "rref": subscribe (default); "data": read X-Plane's Data Output sent to xplane_bind_port.
+    xplane_mode: Literal["rref", "data"] = "rref"
+    xplane_bind_port: int = Field(default=0, ge=0, le=65535)
     # "fake": start the fake TCU on a pty; "qemu": the firmware under QEMU; else a pyserial URL.
     tcu: str = "fake"
     # Logic ticks per simulated second (JSBSim itself runs at 120 Hz).
@@ -97,6 +100,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)
     p.add_argument("--xplane-version", dest="xplane_version", default=None)
     p.add_argument("--xplane-rate-hz", dest="xplane_rate_hz", type=int, default=None)
+    p.add_argument("--xplane-mode", dest="xplane_mode", choices=["rref", "data"], default=None)
+    p.add_argument("--xplane-bind-port", dest="xplane_bind_port", type=int, default=None)
     p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
     p.add_argument("--record-dir", dest="record_dir", default=None)
     p.add_argument("--live", choices=["auto", "on", "off"], default=None)

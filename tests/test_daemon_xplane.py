@@ -46,6 +46,10 @@ def _run_daemon(tmp: Path, port: int, source: str, seconds: float) -> str:
          "127.0.0.1", "--xplane-port", str(port), "--live", "off"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
+    log = tmp / "tcu.jsonl"
+    deadline = time.monotonic() + 60  # start-up on a loaded machine: imports, JSBSim trim
+    while time.monotonic() < deadline and not (log.exists() and '"armed"' in log.read_text()):
+        time.sleep(0.1)
     time.sleep(seconds)
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=30)

@@ -7,6 +7,13 @@ Each control tick, in this order (as the firmware's 1 kHz interrupt does):
 3. the plant runs one period at that voltage and the encoder captures its edges.
 
 This module is in-process and deterministic: time advances only through :meth:`advance`.
+
+Speed (the fake TCU runs 16 of these ≥ 10x faster than real time): the plant is one pass of
+numpy calls for all motors; encoder and controllers are Python float loops over the motors
+(cheaper than numpy on 16-element arrays). Two exact shortcuts: a bank whose motors all rest
+at 0 V skips the plant (:meth:`TactorPlant.hold_period`), and a bank that is fully quiet
+(all off, at rest, sensors reading 0, controller state at its fixed point) skips whole ticks
+in :meth:`advance` while the targets stay off: such a tick changes nothing but the time.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ import numpy as np
 from tactile_hil.tactor.control import (
     PAPER_KI,
     PAPER_KP,
+    ZERO_STATE,
     LawConstants,
     LawState,
     controller_id,
@@ -30,8 +38,8 @@ from tactile_hil.tactor.plant import FloatArray, TactorPlant
 CONTROL_PERIOD_S = 1e-3  # the firmware's control loop runs at 1 kHz
 
 
-def _read_only(a: FloatArray) -> FloatArray:
-    view = a.view()
+def _read_only(a: FloatArray | list[float]) -> FloatArray:
+    view = np.array(a) if isinstance(a, list) else a.view()
     view.flags.writeable = False
     return view
 
@@ -80,10 +88,10 @@ class TactorBank:
         self._consts = LawConstants.from_params(self.model, CONTROL_PERIOD_S)
         self._ticks = 0
         self._pending_s = 0.0
-        self._measured = np.zeros(n)
-        self._drive = np.zeros(n)
-        self._zero_age = np.zeros(n)
-        self._age = self._zero_age
+        self._zero_ages = [0.0] * n
+        self._measured = [0.0] * n
+        self._age = self._zero_ages
+        self._quiet = False  # the last tick left the bank at its all-off fixed point
         self.set_controller(controller, kp, ki)
 
     def set_controller(self, controller: int | str, kp: float, ki: float) -> None:
@@ -94,7 +102,8 @@ class TactorBank:
         self.controller = controller_id(controller)
         self.kp = float(kp)
         self.ki = float(ki)
-        self._state = LawState.zeros(self.n)
+        self._states = [ZERO_STATE] * self.n
+        self._quiet = False
 
     @property
     def time_s(self) -> float:
@@ -112,9 +121,9 @@ class TactorBank:
         return _read_only(self._age)
 
     @property
-    def law_state(self) -> LawState:
-        """The controllers' memory after the latest tick (frozen; arrays shared, do not modify)."""
-        return self._state
+    def law_states(self) -> tuple[LawState, ...]:
+        """Each controller's memory after the latest tick."""
+        return tuple(self._states)
 
     @property
     def true_rad_s(self) -> FloatArray:
@@ -124,28 +133,32 @@ class TactorBank:
     @property
     def drive_v(self) -> FloatArray:
         """Drive voltage of the latest tick, V in [0, v_supply] (read-only)."""
-        return _read_only(self._drive)
+        return _read_only([state.drive_v for state in self._states])
 
-    def _tick(self, targets: FloatArray) -> None:
+    def _tick(self, targets: list[float]) -> None:
         now_s = self._ticks * CONTROL_PERIOD_S
+        plant = self._plant
         if self._encoder is None:
-            self._measured = self._plant.omega_rad_s.copy()
-            self._age = self._zero_age
+            measured = plant.omega_rad_s.tolist()
+            ages = self._zero_ages
         else:
-            self._measured, self._age = self._encoder.read(now_s)
-        self._drive, self._state = law_step(
-            self.controller,
-            self.kp,
-            self.ki,
-            self._consts,
-            targets,
-            self._measured,
-            self._age,
-            self._state,
-        )
-        self._plant.run_period(self._drive)
-        if self._encoder is not None:
-            self._encoder.record(now_s, self._plant.theta_grid, self._plant.step_s)
+            measured, ages = self._encoder.read(now_s)
+        controller, kp, ki, consts = self.controller, self.kp, self.ki, self._consts
+        old = self._states
+        states = [
+            law_step(controller, kp, ki, consts, target, y, age, state)
+            for target, y, age, state in zip(targets, measured, ages, old)
+        ]
+        drive = [state.drive_v for state in states]
+        resting = plant.gravity_sticks and not any(drive) and not np.count_nonzero(plant.omega_rad_s)
+        if resting:
+            plant.hold_period()  # exact: nothing moves, so there are no edges either
+        else:
+            plant.run_period(np.array(drive))
+            if self._encoder is not None:
+                self._encoder.record(now_s, plant.theta_grid, plant.step_s)
+        self._quiet = resting and states == old and not any(measured) and not any(targets_on(targets))
+        self._measured, self._age, self._states = measured, ages, states
         self._ticks += 1
 
     def _periods(self, duration_s: float) -> int:
@@ -154,11 +167,12 @@ class TactorBank:
         self._pending_s -= count * CONTROL_PERIOD_S
         return count
 
-    def _targets(self, targets_rad_s: FloatArray) -> FloatArray:
+    def _targets(self, targets_rad_s: FloatArray) -> list[float]:
         targets = np.asarray(targets_rad_s, dtype=np.float64)
         if targets.shape != (self.n,):
             raise ValueError(f"targets must have shape ({self.n},), not {targets.shape}")
-        return targets
+        values: list[float] = targets.tolist()
+        return values
 
     def advance(self, targets_rad_s: FloatArray, duration_s: float) -> None:
         """Run ``duration_s`` of simulated time with constant targets (rad/s, one per motor).
@@ -166,7 +180,15 @@ class TactorBank:
         Raises ValueError if ``targets_rad_s`` does not have one value per motor.
         """
         targets = self._targets(targets_rad_s)
-        for _ in range(self._periods(duration_s)):
+        count = self._periods(duration_s)
+        if self._quiet and not any(targets_on(targets)):
+            # A quiet bank kept off stays exactly as it is; an ideal sensor would still pass
+            # on the plant's speed (a signed zero) at each tick.
+            if count and self._encoder is None:
+                self._measured = self._plant.omega_rad_s.tolist()
+            self._ticks += count
+            return
+        for _ in range(count):
             self._tick(targets)
 
     def trace(self, targets_rad_s: FloatArray, duration_s: float) -> BankTrace:
@@ -182,7 +204,7 @@ class TactorBank:
             speeds.append(self._plant.omega_grid[:-1])
             ticks.append(start)
             measured.append(self._measured)
-            drive.append(self._drive)
+            drive.append([state.drive_v for state in self._states])
         times.append(np.array([self.time_s]))
         speeds.append(self._plant.omega_rad_s[None, :])
         return BankTrace(
@@ -192,3 +214,8 @@ class TactorBank:
             measured_rad_s=np.array(measured),
             drive_v=np.array(drive),
         )
+
+
+def targets_on(targets: list[float]) -> list[bool]:
+    """Which motors a target list turns on (target > 0, as the controllers decide)."""
+    return [target > 0.0 for target in targets]

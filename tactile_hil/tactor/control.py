@@ -17,22 +17,17 @@ only drives forward, and at rest the friction must be overcome before ω becomes
 
 Controllers 1 and 2 keep the published laws without anti-windup, so that the issue's
 figures (eq 9 overshoot and saturation, eq 10 wind-up in parameter set B) reproduce.
-Every function here works on numpy arrays (one element per motor) and on 1-element arrays
-for the reference vectors; the exact arithmetic is documented in docs/tactor-control.md.
+Every function here updates one motor with Python floats; the exact arithmetic is
+documented in docs/tactor-control.md (the reference vectors replay it).
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
-import numpy.typing as npt
+from typing import NamedTuple
 
 from tactile_hil.tactor.params import TactorParams
-from tactile_hil.tactor.plant import FloatArray
-
-BoolArray = npt.NDArray[np.bool_]
 
 CONTROLLERS: dict[str, int] = {"open-loop": 0, "eq9": 1, "eq10": 2, "switch-hold": 3}
 PAPER_KP = 354.0  # 1/s, section 3.2 of the paper
@@ -82,33 +77,36 @@ class LawConstants:
         )
 
 
-@dataclass(frozen=True, slots=True)
-class LawState:
-    """Per-motor controller memory (arrays of one element per motor).
+class LawState(NamedTuple):
+    """One motor's controller memory after an update (a NamedTuple: built 16 000 times a
+    simulated second, where a frozen dataclass costs three times as much).
 
     ``integ``: the integral of eq 9/10 (rad), or for switch-hold the integral of the error
     while holding (the learned model correction, kept across pulses).
     ``hold``: 1.0 while switch-hold is holding, 0.0 while it is switching.
-    ``ref_rad_s``: the target of the previous update (a change restarts the switch).
-    ``drive_v``: the voltage of the previous update; ``omega_hat_rad_s``: switch-hold's speed
-    estimate at the previous update.
+    ``ref_rad_s``: the target of the update (a change restarts the switch).
+    ``drive_v``: the voltage of the update, the controller's output; ``omega_hat_rad_s``:
+    switch-hold's speed estimate at the update.
     """
 
-    integ: FloatArray
-    hold: FloatArray
-    ref_rad_s: FloatArray
-    drive_v: FloatArray
-    omega_hat_rad_s: FloatArray
-
-    @classmethod
-    def zeros(cls, n: int) -> LawState:
-        return cls(*(np.zeros(n) for _ in range(5)))
+    integ: float = 0.0
+    hold: float = 0.0
+    ref_rad_s: float = 0.0
+    drive_v: float = 0.0
+    omega_hat_rad_s: float = 0.0
 
 
-def _inverse_v(k: LawConstants, omega: FloatArray, u: FloatArray) -> FloatArray:
-    """Corrected eq 8 without the θ term: V = (ω + τ u)/G + V_c (motor commanded on)."""
-    result: FloatArray = (omega + k.tau_s * u) * k.inv_gain_v_s_per_rad + k.v_friction_v
-    return result
+ZERO_STATE = LawState()
+
+
+# numpy's maximum/minimum semantics (the second operand wins a tie, so signed zeros come out
+# as before the port to scalars and the reference vectors stay byte-identical).
+def _max(a: float, b: float) -> float:
+    return a if a > b else b
+
+
+def _min(a: float, b: float) -> float:
+    return a if a < b else b
 
 
 def law_step(
@@ -116,46 +114,47 @@ def law_step(
     kp: float,
     ki: float,
     k: LawConstants,
-    target_rad_s: FloatArray,
-    measured_rad_s: FloatArray,
-    age_s: FloatArray,
+    target_rad_s: float,
+    measured_rad_s: float,
+    age_s: float,
     state: LawState,
-) -> tuple[FloatArray, LawState]:
-    """One control update: drive voltages in [0, v_max] (V) and the next state.
+) -> LawState:
+    """One control update of one motor: the next state, whose ``drive_v`` (V, in
+    [0, v_max]) is the output.
 
     ``measured_rad_s`` is the sensor's speed and ``age_s`` how old it is (the time since the
     middle of the interval it averages; 0 for an ideal sensor). Only switch-hold uses the age.
     A target ≤ 0 turns the motor off (0 V); eq 9/10 then clear their integral.
+    Scalar Python: for 16 motors a loop of float operations costs a third of the same
+    arithmetic as numpy calls on 16-element arrays (call overhead dominates there).
     """
     on = target_rad_s > 0.0
-    target = np.where(on, target_rad_s, 0.0)
+    target = target_rad_s if on else 0.0
+    if controller == 3:
+        return _switch_hold(kp, ki, k, on, target, measured_rad_s, age_s, state)
+    integ, hold, omega_hat = state.integ, state.hold, state.omega_hat_rad_s
     if controller == 0:
         v = target * k.inv_gain_v_s_per_rad + k.v_friction_v
-        integ, hold, omega_hat = state.integ, state.hold, state.omega_hat_rad_s
-    elif controller in (1, 2):
-        err = target - measured_rad_s
-        integ = np.where(on, state.integ + err * k.dt_s, 0.0)
-        p_term = kp * err if controller == 1 else -kp * measured_rad_s
-        v = _inverse_v(k, measured_rad_s, p_term + ki * integ)
-        hold, omega_hat = state.hold, state.omega_hat_rad_s
     else:
-        v, integ, hold, omega_hat = _switch_hold(
-            kp, ki, k, on, target, measured_rad_s, age_s, state
-        )
-    v = np.where(on, np.minimum(np.maximum(v, 0.0), k.v_max_v), 0.0)
-    return v, LawState(integ, hold, target, v, omega_hat)
+        err = target - measured_rad_s
+        integ = state.integ + err * k.dt_s if on else 0.0
+        p_term = kp * err if controller == 1 else -kp * measured_rad_s
+        u = p_term + ki * integ
+        v = (measured_rad_s + k.tau_s * u) * k.inv_gain_v_s_per_rad + k.v_friction_v
+    v = _min(_max(v, 0.0), k.v_max_v) if on else 0.0
+    return LawState(integ, hold, target, v, omega_hat)
 
 
 def _switch_hold(
     kp: float,
     ki: float,
     k: LawConstants,
-    on: BoolArray,
-    target: FloatArray,
-    measured: FloatArray,
-    age_s: FloatArray,
+    on: bool,
+    target: float,
+    measured: float,
+    age_s: float,
     state: LawState,
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+) -> LawState:
     """Switch + hold: the time-optimal switch, then PI around the model (docs/tactor-control.md).
 
     Estimate ω̂: the model speed of the previous voltage is ω_∞ = G (V − V_c); a measurement
@@ -175,25 +174,37 @@ def _switch_hold(
     bumplessly. V_i (volts) is the learned model correction, kept across pulses. The gains
     shrink with the age of the measurement (k_p·age ≤ AGE_MARGIN, k_i by scale^1.5), so a
     sparse encoder slows the trimming loop instead of making it oscillate.
-    Returns the voltage (unclamped), V_i, the hold flag and the estimate ω̂.
+    A motor that is off only updates ω̂ (V = 0, V_i kept, hold cleared).
     """
-    valid = measured > 0.0
     inv_g = k.inv_gain_v_s_per_rad
     omega_inf = (state.drive_v - k.v_friction_v) * (1.0 / inv_g)
-    carried = measured + age_s * (1.0 / k.tau_s) * (omega_inf - measured)
-    predicted = np.maximum(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
-    omega_hat = np.where(valid, carried, predicted)
-    err = target - np.where(valid, measured, omega_hat)
-    scale = np.minimum(AGE_MARGIN / np.maximum(kp * age_s, 1e-9), 1.0)
-    k_v = np.maximum(k.tau_s * kp * scale - 1.0, 0.0) * inv_g
-    k_iv_dt = (k.tau_s * ki * inv_g * k.dt_s) * (scale * np.sqrt(scale))
-    v_hold = target * inv_g + (k.v_friction_v + state.integ) + k_v * err
-    holding = (state.hold > 0.0) & (target == state.ref_rad_s)
-    integrate = holding & (v_hold > 0.0) & (v_hold < k.v_max_v)
-    step = k_iv_dt * err * integrate
-    v_db = (target - k.decay * omega_hat) * (inv_g / (1.0 - k.decay))
-    v_db += k.v_friction_v + state.integ
-    reachable = (v_db >= 0.0) & (v_db <= k.v_max_v)
-    v = np.where(holding, v_hold + step, v_db)
-    hold = (on & (holding | reachable)) * 1.0
-    return v, state.integ + step, hold, omega_hat
+    if measured > 0.0:
+        omega_hat = measured + age_s * (1.0 / k.tau_s) * (omega_inf - measured)
+        feedback = measured
+    else:
+        omega_hat = _max(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
+        feedback = omega_hat
+    if not on:
+        # Holding needs hold = 1 and an unchanged positive target: never true here, so the
+        # integral takes no step and V = 0 (the same values the full law gives).
+        return LawState(state.integ, 0.0, target, 0.0, omega_hat)
+    err = target - feedback
+    scale = _min(AGE_MARGIN / _max(kp * age_s, 1e-9), 1.0)
+    base = k.v_friction_v + state.integ
+    if state.hold > 0.0 and target == state.ref_rad_s:
+        k_v = _max(k.tau_s * kp * scale - 1.0, 0.0) * inv_g
+        v = target * inv_g + base + k_v * err
+        if 0.0 < v < k.v_max_v:  # conditional integration
+            k_iv_dt = (k.tau_s * ki * inv_g * k.dt_s) * (scale * math.sqrt(scale))
+            step = k_iv_dt * err
+            v = v + step
+            integ = state.integ + step
+        else:
+            integ = state.integ
+        hold = 1.0
+    else:
+        v = (target - k.decay * omega_hat) * (inv_g / (1.0 - k.decay))
+        v += base
+        hold = 1.0 if 0.0 <= v <= k.v_max_v else 0.0
+        integ = state.integ
+    return LawState(integ, hold, target, _min(_max(v, 0.0), k.v_max_v), omega_hat)

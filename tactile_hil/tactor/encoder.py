@@ -12,11 +12,14 @@ firmware's speed, read at a control tick at time ``now``:
 
 Edges are located on the plant's substep grid by linear interpolation of θ (error ≪ 1 µs at
 20 kHz). Only forward rotation is modelled: the half-bridge drive never reverses the motor.
+The state is kept per motor in Python lists and updated with float arithmetic: a motor has
+about one edge per millisecond, and numpy calls on 16-element arrays cost more than the loop.
 """
 
 from __future__ import annotations
 
-import numpy as np
+import math
+from bisect import bisect_left
 
 from tactile_hil.tactor.plant import TWO_PI, FloatArray
 
@@ -32,52 +35,70 @@ class Encoder:
         self.marks_per_rev = marks_per_rev
         self.pitch_rad = TWO_PI / marks_per_rev
         self.timeout_us = timeout_s * 1e6
-        self.last_edge_us = np.full(n, -np.inf)  # stamp of the newest edge
-        self.period_us = np.full(n, np.inf)  # stamp difference of the two newest edges
-        self.edge_count = np.zeros(n)  # edges seen (float: exact to 2^53)
+        self.last_edge_us = [-math.inf] * n  # stamp of the newest edge
+        self.period_us = [math.inf] * n  # stamp difference of the two newest edges
+        self.edge_count = [0.0] * n  # edges seen (float: exact to 2^53)
         self._per_rad = 1.0 / self.pitch_rad
-        self._columns = np.arange(n)
-        self._back = np.array([[0.0], [1.0]])  # offsets of the two newest marks, in marks
 
     def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
         """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart)."""
-        k_first = np.floor(theta_grid[0] * self._per_rad)
-        k_last = np.floor(theta_grid[-1] * self._per_rad)
-        new = k_last - k_first
-        if not np.count_nonzero(new):
-            return
-        n = theta_grid.shape[1]
-        # The newest mark passed and the one before it, located in one pass: row j of the
-        # grid is the first at or past the mark, the edge lies between rows j-1 and j.
-        marks = (k_last - self._back) * self.pitch_rad
-        j = np.maximum((theta_grid[:, None, :] >= marks).argmax(axis=0), 1)
-        flat = theta_grid.ravel()
-        idx = j * n + self._columns
-        hi = flat[idx]
-        lo = flat[idx - n]
-        # Columns without an edge have hi = lo: the tiny term keeps the division finite and
-        # their (meaningless) stamps are masked below.
-        frac = (marks - lo) / (hi - lo + 1e-300)
-        stamp_us = np.floor(start_s * 1e6 + (j - 1 + frac) * (step_s * 1e6))
-        moved = new >= 1
-        prev = np.where(new >= 2, stamp_us[1], self.last_edge_us)
-        self.period_us = np.where(moved, stamp_us[0] - prev, self.period_us)
-        self.last_edge_us = np.where(moved, stamp_us[0], self.last_edge_us)
-        self.edge_count += new
+        per_rad = self._per_rad
+        columns: list[list[float]] | None = None
+        start_us = start_s * 1e6
+        step_us = step_s * 1e6
+        for i, (first, last) in enumerate(zip(theta_grid[0].tolist(), theta_grid[-1].tolist())):
+            k_last = math.floor(last * per_rad)
+            new = k_last - math.floor(first * per_rad)
+            if new == 0:
+                continue
+            self.edge_count[i] += new
+            if new < 0:
+                continue
+            if columns is None:
+                columns = theta_grid.T.tolist()
+            column = columns[i]
+            stamp = _stamp(column, k_last * self.pitch_rad, start_us, step_us)
+            if new >= 2:
+                previous = _stamp(column, (k_last - 1) * self.pitch_rad, start_us, step_us)
+            else:
+                previous = self.last_edge_us[i]
+            self.period_us[i] = stamp - previous
+            self.last_edge_us[i] = stamp
 
-    def read(self, now_s: float) -> tuple[FloatArray, FloatArray]:
-        """Speed (rad/s) as the firmware computes it at ``now_s``, and its age (s).
+    def read(self, now_s: float) -> tuple[list[float], list[float]]:
+        """Speed (rad/s) as the firmware computes it at ``now_s``, and its age (s), per motor.
 
         The age is the time from the middle of the interval the speed averages to ``now_s``:
         (now − last edge) + P/2 for a period measurement, half the silence for the timeout
         bound, 0 when the speed reads 0.
         """
-        silence_us = np.floor(now_s * 1e6) - self.last_edge_us
-        interval_us = np.maximum(np.maximum(self.period_us, silence_us), 1.0)
-        valid = silence_us <= self.timeout_us
-        speed: FloatArray = np.where(valid, self.pitch_rad / (interval_us * 1e-6), 0.0)
-        age_us = np.where(
-            self.period_us >= silence_us, silence_us + 0.5 * self.period_us, 0.5 * silence_us
-        )
-        age_s: FloatArray = np.where(valid & (speed > 0.0), age_us * 1e-6, 0.0)
-        return speed, age_s
+        now_us = float(math.floor(now_s * 1e6))
+        speeds: list[float] = []
+        ages: list[float] = []
+        for last, period in zip(self.last_edge_us, self.period_us):
+            silence = now_us - last
+            interval = silence if silence > period else period
+            if silence <= self.timeout_us:
+                speed = self.pitch_rad / ((interval if interval > 1.0 else 1.0) * 1e-6)
+            else:
+                speed = 0.0
+            speeds.append(speed)
+            if speed > 0.0:
+                age_us = silence + 0.5 * period if period >= silence else 0.5 * silence
+                ages.append(age_us * 1e-6)
+            else:
+                ages.append(0.0)
+        return speeds, ages
+
+
+def _stamp(column: list[float], mark_rad: float, start_us: float, step_us: float) -> float:
+    """Timer stamp (whole µs) of the first crossing of ``mark_rad`` on one motor's θ column.
+
+    The column rises through the mark once (forward rotation), so a bisection finds the first
+    row at or past it; the edge lies between that row and the one before (row 1 at least).
+    """
+    j = bisect_left(column, mark_rad)
+    j = 1 if j >= len(column) or j < 1 else j
+    lo = column[j - 1]
+    frac = (mark_rad - lo) / (column[j] - lo + 1e-300)
+    return float(math.floor(start_us + (j - 1 + frac) * step_us))

@@ -80,6 +80,8 @@ class TactorPlant:
         self.omega_rad_s = np.zeros(n)
         self.theta_grid = np.zeros((substeps + 1, n))
         self.omega_grid = np.zeros((substeps + 1, n))
+        # With m g r ≤ c a motor at rest under 0 V can never break away (hold_period).
+        self.gravity_sticks = self._g_m <= self._f_c
 
     def run_period(self, volts: FloatArray) -> None:
         """Advance every motor by one period at constant drive ``volts`` (clamped to 0..v_max).
@@ -92,28 +94,51 @@ class TactorPlant:
         # this shift changes no edge, and sin θ stays accurate over hours of running.
         theta0 = np.remainder(self.theta_rad, TWO_PI)
         omega0 = self.omega_rad_s
-        applied = self._a_v * v - self._g_m * np.sin(theta0)
-        in_band = np.abs(omega0) < STICK_BAND_RAD_S
-        if np.count_nonzero(in_band):  # count_nonzero: far cheaper than .any() on small arrays
-            stuck = in_band & (np.abs(applied) <= self._f_c)
-            direction = np.where(in_band, np.sign(applied), np.sign(omega0))
-            direction[stuck] = 0.0
-            omega0 = np.where(stuck, 0.0, omega0)
+        drive = self._a_v * v
+        # Common case first: every motor turning forward outside the stick band, so the
+        # friction sign is +1 and the Karnopp branch is skipped (same values, fewer calls).
+        forward = not np.count_nonzero(omega0 < STICK_BAND_RAD_S)
+        if forward:
+            omega_inf = self._tau * (drive - self._f_c)
         else:
+            in_band = np.abs(omega0) < STICK_BAND_RAD_S
             direction = np.sign(omega0)
-        # Linear part, exact: ω_lin = ω_∞ + (ω0 − ω_∞) e^{−t/τ}, θ_lin its integral.
-        omega_inf = self._tau * (self._a_v * v - direction * self._f_c)
+            if np.count_nonzero(in_band):
+                applied = drive - self._g_m * np.sin(theta0)
+                stuck = in_band & (np.abs(applied) <= self._f_c)
+                direction = np.where(in_band, np.sign(applied), direction)
+                direction[stuck] = 0.0
+                omega0 = np.where(stuck, 0.0, omega0)
+            # Linear part, exact: ω_lin = ω_∞ + (ω0 − ω_∞) e^{−t/τ}, θ_lin its integral.
+            omega_inf = self._tau * (drive - direction * self._f_c)
         excess = omega0 - omega_inf
         theta = theta0 + omega_inf * self.t_grid_s + excess * self._rise
         # Gravity by variation of constants along θ_lin (one Picard step).
         omega = omega_inf + excess * self._decay - self._gravity @ np.sin(theta)
         # Karnopp: a motor that reaches zero sticks there; a stuck one does not move at all.
-        omega *= np.abs(direction)
         # Row 0 is the start state (0 for a motor breaking away from rest), so test from row 1.
-        below = omega[1:] * direction < 0.0
+        if forward:
+            below = omega[1:] < 0.0
+        else:
+            omega *= np.abs(direction)
+            below = omega[1:] * direction < 0.0
         if np.count_nonzero(below):
             omega[1:][np.maximum.accumulate(below, axis=0)] = 0.0
         self.omega_grid = omega
         self.theta_grid = theta0 + self._trap @ omega
         self.theta_rad = self.theta_grid[-1]
         self.omega_rad_s = omega[-1]
+
+    def hold_period(self) -> None:
+        """Advance a bank whose motors are all at rest with 0 V by one period, exactly.
+
+        Only valid when ``at_rest`` holds: each motor sticks (gravity cannot break it away,
+        ``gravity_sticks``), so θ and ω stay put; the grids are filled as run_period would.
+        """
+        theta0 = np.remainder(self.theta_rad, TWO_PI)
+        self.theta_grid = np.broadcast_to(theta0, self.theta_grid.shape)
+        self.omega_grid = np.zeros_like(self.omega_grid)
+        self.theta_rad = theta0
+        # The signed zero run_period leaves (0 − gravity, times 0): an ideal sensor passes it
+        # on, and the reference vectors record it.
+        self.omega_rad_s = np.where(np.sin(theta0) > 0.0, -0.0, 0.0)

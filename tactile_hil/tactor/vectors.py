@@ -54,9 +54,9 @@ def _case(params: TactorParams, controller: int, marks: int) -> dict[str, Any]:
     for target, ms in SCHEDULE:
         for _ in range(ms):
             bank.advance(np.array([target]), CONTROL_PERIOD_S)
-            st = bank.law_state
+            st = bank.law_states[0]
             row = [target, bank.measured_rad_s[0], bank.measured_age_s[0], CONTROL_PERIOD_S]
-            row += [bank.drive_v[0], st.integ[0], st.hold[0], st.omega_hat_rad_s[0]]
+            row += [st.drive_v, st.integ, st.hold, st.omega_hat_rad_s]
             steps.append([float(f"{x:.12g}") for x in row])
     name = next(n for n, i in CONTROLLERS.items() if i == controller)
     return {

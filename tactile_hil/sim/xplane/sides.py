@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import asyncio
 import ipaddress
+from typing import Any
 from dataclasses import asdict
 
 from tactile_hil.model import AircraftState
@@ -24,21 +25,26 @@ from tactile_hil.sim.xplane.visual import XPlaneVisual
 
 def xplane_config(settings: RunSettings) -> XPlaneConfig:
     """The link configuration that ``settings`` ask for. Raises pydantic ValidationError."""
+    common: dict[str, Any] = {
+        "version": settings.xplane_version,
+        "rate_hz": settings.xplane_rate_hz,
+        "mode": settings.xplane_mode,
+        "bind_port": settings.xplane_bind_port,
+    }
     host = settings.xplane_host.strip()
     if host in ("", "auto"):
-        return XPlaneConfig(
-            host=None, version=settings.xplane_version, rate_hz=settings.xplane_rate_hz
-        )
+        return XPlaneConfig.model_validate({"host": None, **common})
     try:
         remote = not ipaddress.ip_address(host).is_loopback
     except ValueError:  # a name: only "localhost" is taken as this machine
         remote = host != "localhost"
-    return XPlaneConfig(
-        host=host,
-        port=settings.xplane_port,
-        bind_host="0.0.0.0" if remote else "127.0.0.1",
-        version=settings.xplane_version,
-        rate_hz=settings.xplane_rate_hz,
+    return XPlaneConfig.model_validate(
+        {
+            "host": host,
+            "port": settings.xplane_port,
+            "bind_host": "0.0.0.0" if remote else "127.0.0.1",
+            **common,
+        }
     )
 
 
