@@ -1,6 +1,7 @@
 # TCU firmware: host unit tests (gcc + sanitizers) and cross-builds for the real STM32F103 board
 # and the QEMU mps2-an385 board. `make test all` is what the top-level Makefile runs.
-#   make test    host tests, fixed point and float builds of the controller
+#   make test    host tests, fixed point and float builds of the controller, and the same
+#                tests on the emulated Cortex-M3 (target-test; skipped without QEMU)
 #   make all     both ARM images, then their flash/RAM use
 #   make qemu    the QEMU image only (tactile_hil/firmware_runner.py calls this)
 #   make bench   cost of one 16-motor control update under QEMU -icount (README "Timing budget")
@@ -23,7 +24,7 @@ APP_SRC := app/cobs.c app/crc16.c app/protocol.c app/rhythm.c app/supervisor.c \
 HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests/test_rhythm.c \
                  tests/test_supervisor.c tests/test_tcu.c tests/test_control.c sim/sim_plant.c
 
-.PHONY: all test qemu stm32f103 bench bench-images size clean
+.PHONY: all test target-test qemu stm32f103 bench bench-images size clean
 all: qemu stm32f103 size
 
 # --- generated headers -------------------------------------------------------------------
@@ -54,7 +55,7 @@ $(B)/host/test_float: $(HOST_DEPS)
 	@mkdir -p $(@D)
 	$(HOST_CC) $(HOST_FLAGS) -DCTL_FLOAT -o $@ $(APP_SRC) $(HOST_TEST_SRC) -lm
 
-test: $(B)/host/test_fixed $(B)/host/test_float
+test: $(B)/host/test_fixed $(B)/host/test_float target-test
 	@echo "== host tests, Q16.16 controller"; ./$(B)/host/test_fixed
 	@echo "== host tests, float controller"; ./$(B)/host/test_float
 
@@ -94,6 +95,25 @@ $(B)/qemu/bench_float.elf: $(BENCH_SRC) $(ARM_DEPS)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FLAGS) -DCTL_FLOAT -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld \
 	    -o $@ $(BENCH_SRC) -lm
+
+# The host tests again, unchanged, on the emulated Cortex-M3 (the shipped Q16.16 build).
+TARGET_TEST_SRC := $(APP_SRC) $(HOST_TEST_SRC) boards/common/startup.c boards/qemu/semihost.c \
+                   boards/qemu/target_test.c
+TARGET_TEST_FLAGS := $(filter-out -ffreestanding,$(ARM_FLAGS)) -Itests -Iboards/qemu
+$(B)/qemu/test_main_target.o: tests/test_main.c tests/check.h
+	@mkdir -p $(@D)
+	$(ARM_CC) $(TARGET_TEST_FLAGS) -Dmain=test_main -c -o $@ $<
+$(B)/qemu/target_test.elf: $(TARGET_TEST_SRC) $(B)/qemu/test_main_target.o $(HOST_DEPS) $(ARM_DEPS)
+	$(ARM_CC) $(TARGET_TEST_FLAGS) -nostartfiles --specs=nano.specs --specs=rdimon.specs \
+	    -u _printf_float -Wl,--gc-sections -Wl,--no-warn-rwx-segments -Tboards/qemu/memory.ld \
+	    -o $@ $(filter-out tests/test_main.c,$(TARGET_TEST_SRC)) $(B)/qemu/test_main_target.o -lm
+
+target-test: $(B)/qemu/target_test.elf
+	@if command -v qemu-system-arm >/dev/null; then \
+	    echo "== host tests on the emulated Cortex-M3 (mps2-an385)"; \
+	    timeout 60 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial null \
+	        -semihosting-config enable=on,target=native -kernel $< < /dev/null; \
+	else echo "== target-test skipped: qemu-system-arm is not installed"; fi
 
 qemu: $(B)/qemu/tcu.elf
 stm32f103: $(B)/stm32f103/tcu.elf

@@ -12,5 +12,6 @@ SECTIONS
     _sidata = LOADADDR(.data);
     .data : { _sdata = .; *(.data*) . = ALIGN(4); _edata = .; } > RAM AT > FLASH
     .bss (NOLOAD) : { _sbss = .; *(.bss*) *(COMMON) . = ALIGN(4); _ebss = .; } > RAM
+    PROVIDE(end = _ebss); /* newlib's heap starts here (only the target test uses one) */
     ASSERT(_ebss + _min_stack <= _estack, "RAM overflow: no room left for the stack")
 }
