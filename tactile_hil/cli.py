@@ -55,7 +55,6 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
 
     from tactile_hil import service_cli
     from tactile_hil.record.cli import add_parsers as add_record_parsers
-
     from tactile_hil.tactor.cli import add_parser as add_tactor_parser
 
     service_cli.add_parsers(sub)

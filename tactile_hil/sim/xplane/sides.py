@@ -13,8 +13,8 @@ from __future__ import annotations
 
 import asyncio
 import ipaddress
-from typing import Any
 from dataclasses import asdict
+from typing import Any
 
 from tactile_hil.model import AircraftState
 from tactile_hil.settings import RunSettings
