@@ -29,7 +29,7 @@ from typing import Any, TypeVar
 
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.service.control import ControlError, control_request_sync
-from tactile_hil.service.runtime import RuntimePaths
+from tactile_hil.service.runtime import RuntimePaths, process_alive
 
 T = TypeVar("T")
 Event = dict[str, Any]
@@ -81,6 +81,20 @@ def _stop_process(proc: subprocess.Popen[str], sig: int = signal.SIGTERM) -> Non
             proc.wait()
 
 
+def _end_pid(pid: int) -> None:
+    """SIGTERM ``pid`` and wait for it to go; SIGKILL after STOP_TIMEOUT_S."""
+    for sig in (signal.SIGCONT, signal.SIGTERM):
+        with contextlib.suppress(ProcessLookupError):
+            os.kill(pid, sig)
+    deadline = time.monotonic() + STOP_TIMEOUT_S
+    while process_alive(pid):
+        if time.monotonic() > deadline:
+            with contextlib.suppress(ProcessLookupError):
+                os.kill(pid, signal.SIGKILL)
+            return
+        time.sleep(0.05)
+
+
 @dataclass
 class FakeTcu:
     """One fake-TCU process; ``url`` is what the daemon's ``--tcu`` takes."""
@@ -88,7 +102,9 @@ class FakeTcu:
     proc: subprocess.Popen[str]
     url: str
     log: Path
-    started_s: float  # time.monotonic() when it was spawned
+    # time.monotonic() when its address line arrived. Its clock (device_ms) starts a few
+    # ms before that line is written, so device_ms_at() reads late by that much.
+    ready_s: float
 
     @classmethod
     def start(cls, log: Path, *args: str, link: Path | None = None, tcp: bool = False) -> FakeTcu:
@@ -96,7 +112,6 @@ class FakeTcu:
         wire = ["--tcp", "127.0.0.1:0"] if tcp else ["--pty"]
         if link is not None:
             wire += ["--link", str(link)]
-        started = time.monotonic()
         proc = subprocess.Popen(
             [sys.executable, "-m", "tactile_hil.fake_tcu", *wire, "--log", str(log), *args],
             stdout=subprocess.PIPE,
@@ -104,16 +119,21 @@ class FakeTcu:
         )
         assert proc.stdout is not None
         line = proc.stdout.readline().strip()  # the fake prints it within ~1 s of imports
+        ready = time.monotonic()
         kind, _, where = line.partition(" ")
         if kind not in ("PTY", "TCP"):
             _stop_process(proc)
             raise AssertionError(f"fake TCU did not start: {line!r}")
         url = str(link) if link is not None else where
-        return cls(proc, url if kind == "PTY" else f"socket://{where}", log, started)
+        return cls(proc, url if kind == "PTY" else f"socket://{where}", log, ready)
 
     @property
     def port(self) -> int:
         return int(self.url.rpartition(":")[2])
+
+    def device_ms_at(self, monotonic_s: float) -> int:
+        """The device's clock at ``time.monotonic()`` value ``monotonic_s`` (within ~ms)."""
+        return int((monotonic_s - self.ready_s) * 1000.0)
 
     def events(self) -> list[Event]:
         return read_jsonl(self.log)
@@ -125,6 +145,55 @@ class FakeTcu:
 
     def stop(self) -> None:
         _stop_process(self.proc)
+
+
+@dataclass
+class FakeXPlane:
+    """The test-harness X-Plane on loopback (``python -m tactile_hil.sim.xplane.fake``)."""
+
+    proc: subprocess.Popen[str]
+    port: int
+    started_s: float  # time.monotonic() of its "ready" line: its clock's zero, within ms
+
+    @classmethod
+    def start(cls, *args: str) -> FakeXPlane:
+        proc = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "tactile_hil.sim.xplane.fake",
+                "--port",
+                "0",
+                "--no-beacon",
+                *args,
+            ],
+            stdout=subprocess.PIPE,
+            text=True,
+        )
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        started = time.monotonic()
+        try:
+            ready = json.loads(line)
+        except json.JSONDecodeError:
+            ready = {}
+        if ready.get("event") != "ready":
+            _stop_process(proc)
+            raise AssertionError(f"fake X-Plane did not start: {line!r}")
+        return cls(proc, int(ready["port"]), started)
+
+    def stop(self) -> None:
+        _stop_process(self.proc)
+
+
+def cli(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess[str]:
+    """``tactile-hil ARGS`` as a user runs it (start, status, stop)."""
+    return subprocess.run(
+        [sys.executable, "-m", "tactile_hil.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout_s,
+    )
 
 
 @dataclass
@@ -188,9 +257,13 @@ def query(path: Path, sql: str) -> list[tuple[Any, ...]]:
         conn.close()
 
 
+def first_after(events: list[Event], kind: str, device_ms: int) -> Event | None:
+    """The first ``kind`` event at or after ``device_ms`` (device clock)."""
+    return next((e for e in kinds(events, kind) if e["device_ms"] >= device_ms), None)
+
+
 def armed_after(events: list[Event], device_ms: int) -> Event | None:
-    """The first ``armed`` event at or after ``device_ms``."""
-    return next((e for e in kinds(events, "armed") if e["device_ms"] >= device_ms), None)
+    return first_after(events, "armed", device_ms)
 
 
 def rearmed_after_every_trip(events: list[Event]) -> list[str]:
@@ -310,8 +383,9 @@ class Rig:
         self.tmp = tmp
         self._tcus: list[FakeTcu] = []
         self._daemons: list[Daemon] = []
-        self._procs: list[subprocess.Popen[str]] = []
         self._proxies: list[GarbageProxy] = []
+        self._xplanes: list[FakeXPlane] = []
+        self._adopted: list[int] = []
 
     def tcu(self, name: str, *args: str, link: Path | None = None, tcp: bool = False) -> FakeTcu:
         tcu = FakeTcu.start(self.tmp / f"{name}.jsonl", *args, link=link, tcp=tcp)
@@ -328,15 +402,21 @@ class Rig:
         self._proxies.append(proxy)
         return proxy
 
-    def spawn(self, *cmd: str) -> subprocess.Popen[str]:
-        proc = subprocess.Popen(list(cmd), stdout=subprocess.PIPE, text=True)
-        self._procs.append(proc)
-        return proc
+    def xplane(self, *args: str) -> FakeXPlane:
+        xplane = FakeXPlane.start(*args)
+        self._xplanes.append(xplane)
+        return xplane
+
+    def adopt(self, pid: int) -> None:
+        """End process ``pid`` (not our child: a ``tactile-hil start`` daemon) in teardown."""
+        self._adopted.append(pid)
 
     def close(self) -> None:
+        for pid in self._adopted:
+            _end_pid(pid)
         for daemon in self._daemons:
             _stop_process(daemon.proc)
-        for proc in [t.proc for t in self._tcus] + self._procs:
+        for proc in [t.proc for t in self._tcus] + [x.proc for x in self._xplanes]:
             _stop_process(proc)
         for proxy in self._proxies:
             proxy.close()

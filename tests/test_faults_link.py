@@ -17,6 +17,7 @@ from faultlib import (
     Event,
     FakeTcu,
     armed_after,
+    first_after,
     kinds,
     query,
     rearmed_after_every_trip,
@@ -95,17 +96,19 @@ def test_cable_pulled_and_replugged(
         assert daemon.stop() == 0
     events = tcu.events()
     trips = kinds(events, "tripped")
-    # Nobody wrote to the device while unplugged: its watchdog tripped, on time, every time.
-    assert trips and all(t["since_last_frame_ms"] <= WATCHDOG_MS for t in trips), trips
-    assert trips[0]["device_ms"] < replug_ms
-    assert any(e["event"] == "all_off" and e["reason"] == "trip" for e in events)
-    # The device was armed while unplugged; it played "display lost" before it tripped.
-    lost = [e for e in kinds(events, "display_lost") if e["device_ms"] <= trips[0]["device_ms"]]
-    assert lost
+    # The watchdog trips on time, every time (also any trip a loaded machine causes).
+    assert all(t["since_last_frame_ms"] <= WATCHDOG_MS for t in trips), trips
+    # Nobody wrote to the device while unplugged: it played "display lost", then tripped.
+    trip = first_after(events, "tripped", int(unplug_s * 1000))
+    assert trip is not None and trip["device_ms"] < replug_ms, trips
+    lost = first_after(events, "display_lost", int(unplug_s * 1000))
+    assert lost is not None and lost["device_ms"] < trip["device_ms"]
+    off = first_after(events, "all_off", trip["device_ms"])
+    assert off is not None and off["reason"] == "trip"
     record_property("trip_since_last_frame_ms", [t["since_last_frame_ms"] for t in trips])
     record_property("rearmed_after_replug_ms", arm["device_ms"] - replug_ms)
     assert arm["device_ms"] - replug_ms <= RECONNECT_BOUND_MS, arm
-    assert arm["token"] == trips[0]["trip_count"]  # re-armed explicitly, with the new token
+    assert arm["token"] == trip["trip_count"]  # re-armed explicitly, with the new token
     assert not rearmed_after_every_trip(events)
     assert "link_down" in _link_events(daemon.recording())
 

@@ -1,0 +1,125 @@
+"""Faults of the host itself, through real processes: the daemon frozen (SIGSTOP) and
+resumed, and the daemon killed with SIGKILL (what the recording and the pidfile keep).
+
+Times on the device side come from the fake TCU's log (its own clock, device_ms).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from faultlib import (
+    WATCHDOG_MS,
+    Event,
+    armed_after,
+    cli,
+    first_after,
+    kinds,
+    query,
+    rearmed_after_every_trip,
+    rig,
+    wait_until,
+)
+
+from tactile_hil.service.runtime import RuntimePaths, read_pid
+
+# docs/protocol.md §4: "display lost" starts after 100 ms of silence (the fake's default).
+LOST_WARN_MS = 100
+# The recorder flushes every 0.5 s; a kill -9 may lose what came after the last flush.
+MAX_LOSS_S = 1.0
+
+
+def _check_trip(events: list[Event], silent_from_ms: int) -> Event:
+    """The watchdog trip after ``silent_from_ms``: on time, after "display lost", and the
+    outputs went off."""
+    trip = first_after(events, "tripped", silent_from_ms)
+    assert trip is not None, "the device never tripped"
+    assert trip["since_last_frame_ms"] <= WATCHDOG_MS, trip
+    last_cmd = [e for e in kinds(events, "cmd") if e["device_ms"] <= trip["device_ms"]][-1]
+    assert trip["device_ms"] - last_cmd["device_ms"] <= WATCHDOG_MS, (last_cmd, trip)
+    lost = [e for e in kinds(events, "display_lost") if e["device_ms"] <= trip["device_ms"]]
+    assert lost and lost[-1]["since_last_frame_ms"] == LOST_WARN_MS, lost
+    assert lost[-1]["device_ms"] > last_cmd["device_ms"]  # the warning came first
+    off = [e for e in kinds(events, "all_off") if e["device_ms"] >= trip["device_ms"]]
+    assert off and off[0]["reason"] == "trip" and off[0]["device_ms"] == trip["device_ms"]
+    return trip
+
+
+def test_host_frozen_half_a_second(
+    tmp_path: Path, record_property: Callable[[str, object], None]
+) -> None:
+    with rig(tmp_path) as r:
+        tcu = r.tcu("tcu")
+        daemon = r.daemon(tcu.url)
+        wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
+        time.sleep(1.0)
+        os.kill(daemon.proc.pid, signal.SIGSTOP)
+        stopped_ms = tcu.device_ms_at(time.monotonic())
+        time.sleep(0.5)
+        os.kill(daemon.proc.pid, signal.SIGCONT)
+        resumed_ms = tcu.device_ms_at(time.monotonic())
+        trip = wait_until("the trip", lambda: first_after(tcu.events(), "tripped", stopped_ms), 5)
+        arm = wait_until("re-armed", lambda: armed_after(tcu.events(), trip["device_ms"]), 5)
+        wait_until(
+            "frames shown again",
+            lambda: sum(e["armed"] for e in kinds(tcu.events(), "cmd")[-20:]) == 20,
+            5.0,
+        )
+        assert daemon.alive()
+        assert daemon.stop() == 0
+    events = tcu.events()
+    trip = _check_trip(events, stopped_ms)
+    assert arm["token"] == trip["trip_count"]
+    assert not rearmed_after_every_trip(events)
+    record_property("frozen_trip_since_last_frame_ms", trip["since_last_frame_ms"])
+    record_property("frozen_rearm_after_resume_ms", arm["device_ms"] - resumed_ms)
+
+
+def test_daemon_killed_keeps_its_recording_and_the_next_start_cleans_up(
+    tmp_path: Path, record_property: Callable[[str, object], None]
+) -> None:
+    link, runs = tmp_path / "tcu", tmp_path / "runs"
+    paths = RuntimePaths.resolve()
+    with rig(tmp_path) as r:
+        tcu = r.tcu("tcu", link=link)
+        started = cli("start", "--tcu", str(link), "--record-dir", str(runs))
+        assert started.returncode == 0, started.stderr
+        pid = read_pid(paths.pidfile)
+        assert pid is not None
+        r.adopt(pid)
+        wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
+        time.sleep(2.0)
+        os.kill(pid, signal.SIGKILL)
+        killed_wall_s = time.time()
+        killed_ms = tcu.device_ms_at(time.monotonic())
+        (recording,) = runs.glob("*.sqlite")
+        # The file a killed writer left opens, is intact, and holds all but the last second.
+        assert query(recording, "PRAGMA integrity_check") == [("ok",)]
+        ((ticks, last_wall_s),) = query(recording, "SELECT COUNT(*), MAX(wall_s) FROM tick")
+        ((first_wall_s,),) = query(recording, "SELECT MIN(wall_s) FROM tick")
+        lost_s = killed_wall_s - last_wall_s
+        assert 0.0 <= lost_s <= MAX_LOSS_S, lost_s
+        # Nothing missing before that: one row per 20 ms tick (50 Hz at --speed 1).
+        assert ticks >= 0.9 * 50 * (last_wall_s - first_wall_s), ticks
+        assert query(recording, "SELECT COUNT(*) FROM telemetry")[0][0] > 0
+        # The device noticed the silence and turned itself off in time.
+        wait_until("the trip", lambda: first_after(tcu.events(), "tripped", killed_ms), 5.0)
+        trip = _check_trip(tcu.events(), killed_ms)
+
+        assert paths.pidfile.exists()  # stale: nobody removed it
+        assert cli("status").returncode == 3
+        again = cli("start", "--tcu", str(link), "--record-dir", str(runs))
+        assert again.returncode == 0, again.stderr
+        new_pid = read_pid(paths.pidfile)
+        assert new_pid is not None and new_pid != pid
+        r.adopt(new_pid)
+        # The new daemon re-arms the tripped device with the token it reports.
+        arm = wait_until("re-armed", lambda: armed_after(tcu.events(), trip["device_ms"]), 10)
+        assert arm["token"] == trip["trip_count"]
+        assert cli("stop").returncode == 0
+    record_property("killed_recording_loss_s", round(lost_s, 3))
+    record_property("killed_trip_since_last_frame_ms", trip["since_last_frame_ms"])

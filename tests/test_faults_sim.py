@@ -1,0 +1,77 @@
+"""The sim stream stopping and resuming: X-Plane (the fake, on loopback UDP) goes silent
+for a while; the pilot must feel the "no data" cue within 0.5 s, and the display must
+come back by itself when the stream does.
+
+Clocks: the fake X-Plane stalls at a fixed time after its "ready" line, and the fake
+TCU's log is on its own clock; both are mapped onto time.monotonic() within a few ms
+(faultlib.FakeTcu.device_ms_at).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from faultlib import Event, armed_after, kinds, query, rig, wait_until
+
+from tactile_hil.logic.layout import Layout, load_layout
+
+NO_DATA_BOUND_MS = 500
+
+
+def _is_no_data(cmd: Event, layout: Layout) -> bool:
+    """The fake TCU applied the "no data" pattern (config/layout/default.yaml no_data)."""
+    on = {i for i, f in enumerate(cmd["freq_hz"]) if f > 0}
+    return on == set(layout.no_data_tactors) and all(
+        cmd["freq_hz"][i] == layout.no_data_hz
+        and (cmd["on_ms"][i], cmd["off_ms"][i]) == layout.no_data
+        for i in on
+    )
+
+
+def test_sim_stream_stalls_then_resumes(
+    tmp_path: Path, record_property: Callable[[str, object], None]
+) -> None:
+    stall_after_s, stall_for_s = 4.0, 1.5
+    layout = load_layout("default")
+    with rig(tmp_path) as r:
+        tcu = r.tcu("tcu")
+        xplane = r.xplane("--stall-after", str(stall_after_s), "--stall-for", str(stall_for_s))
+        xplane_args = ["--xplane-host", "127.0.0.1", "--xplane-port", str(xplane.port)]
+        daemon = r.daemon(tcu.url, "--source", "xplane", *xplane_args)
+        wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
+        stall_s = xplane.started_s + stall_after_s
+        resume_s = stall_s + stall_for_s
+        assert time.monotonic() < stall_s - 0.5, "the daemon came up too late for the stall"
+        time.sleep(resume_s + 1.5 - time.monotonic())
+        assert daemon.alive()
+        assert daemon.stop() == 0
+        wall_minus_mono_s = time.time() - time.monotonic()
+    stall_ms, resume_ms = tcu.device_ms_at(stall_s), tcu.device_ms_at(resume_s)
+    cmds = [c for c in kinds(tcu.events(), "cmd") if c["armed"]]
+    before = [c for c in cmds if stall_ms - 1000 <= c["device_ms"] < stall_ms]
+    assert before and not any(_is_no_data(c, layout) for c in before), "no data before the stall"
+    first_cue = next(c for c in cmds if c["device_ms"] >= stall_ms and _is_no_data(c, layout))
+    cue_ms = first_cue["device_ms"] - stall_ms
+    assert cue_ms <= NO_DATA_BOUND_MS, cue_ms
+    # The cue holds for the whole silence (the device stays armed: no watchdog trip) ...
+    during = [c for c in cmds if first_cue["device_ms"] <= c["device_ms"] < resume_ms]
+    assert len(during) > 30 * stall_for_s * 0.5 and all(_is_no_data(c, layout) for c in during)
+    assert not kinds(tcu.events(), "tripped")
+    # ... and the display comes back by itself once the stream does.
+    back = next(c for c in cmds if c["device_ms"] >= resume_ms and not _is_no_data(c, layout))
+    back_ms = back["device_ms"] - resume_ms
+    assert back_ms <= NO_DATA_BOUND_MS, back_ms
+    assert not any(_is_no_data(c, layout) for c in cmds[-20:])
+    # The daemon's own record agrees: its first no_data tick after the stall, on its clock.
+    ((nd_wall_s,),) = query(
+        daemon.recording(),
+        "SELECT MIN(wall_s) FROM tick JOIN tactor ON tactor.tick_id = tick.id "
+        f"WHERE cue = 'no_data' AND wall_s >= {stall_s + wall_minus_mono_s}",
+    )
+    daemon_ms = round((nd_wall_s - wall_minus_mono_s - stall_s) * 1000)
+    assert daemon_ms <= NO_DATA_BOUND_MS, daemon_ms
+    record_property("no_data_cue_at_device_ms", cue_ms)
+    record_property("no_data_tick_in_daemon_ms", daemon_ms)
+    record_property("display_back_ms", back_ms)
