@@ -122,12 +122,14 @@ class Daemon:
                 "states": self.states.version,
                 "fresh": rec is not None and rec.flight.valid,
                 "stale_fields": [] if rec is None else list(rec.flight.stale_fields),
+                "stats": self.sim.stats(),
             },
             "logic": {
                 "ticks": self.summary.ticks,
                 "cue": None if rec is None else rec.frame.cue.value,
                 "binding_limit": None if rec is None else rec.envelope.binding,
                 "alerts": self.summary.alerts,
+                "no_data_ticks": self.summary.no_data_ticks,
                 "flc": dataclasses.asdict(self.pipeline.flc.stats),
             },
         }

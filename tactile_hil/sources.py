@@ -34,6 +34,9 @@ class SimSide(Protocol):
     def rate(self) -> float:
         """Simulated seconds per wall second achieved so far (1.0 for X-Plane)."""
 
+    def stats(self) -> dict[str, object]:
+        """Counters of this side, for ``tactile-hil status``."""
+
 
 class JsbsimSide:
     """Paces a JsbsimFlight against the loop clock at ``speed`` x real time."""
@@ -52,6 +55,14 @@ class JsbsimSide:
 
     def rate(self) -> float:
         return self._rate
+
+    def stats(self) -> dict[str, object]:
+        flight = self.flight
+        return {
+            "sim_time_s": round(flight.sim_time_s, 2),
+            "steps": flight.steps,
+            "done": flight.done,
+        }
 
     async def run(self, publish: Publish) -> None:
         loop = asyncio.get_running_loop()
