@@ -44,7 +44,7 @@ GEN_HDR := $(GEN)/tcu_frames_vectors.h $(GEN)/tactor_params.h $(GEN)/tactor_cont
 
 # --- host tests --------------------------------------------------------------------------
 HOST_CC ?= gcc
-HOST_FLAGS := $(WARN) -O1 -g -fsanitize=address,undefined -fno-sanitize-recover=all $(INC) -Itests
+HOST_FLAGS := $(WARN) -O1 -g -fsanitize=address,undefined,float-cast-overflow -fno-sanitize-recover=all $(INC) -Itests
 HOST_DEPS := $(APP_SRC) $(HOST_TEST_SRC) $(wildcard app/*.h hal/*.h sim/*.h tests/*.h) $(GEN_HDR)
 
 $(B)/host/test_fixed: $(HOST_DEPS)

@@ -15,7 +15,8 @@ from pathlib import Path
 
 import pytest
 
-from tactile_hil.firmware_runner import FIRMWARE_DIR, firmware_bench
+from tactile_hil.errors import TransportUnavailable
+from tactile_hil.firmware_runner import FIRMWARE_DIR, firmware_bench, start_qemu_tcu
 from tactile_hil.tactor.params import load_tactor_params
 
 TOOLS = FIRMWARE_DIR / "tools"
@@ -80,3 +81,8 @@ def test_fixed_point_update_fits_the_72mhz_budget() -> None:
     # 16 motors of switch-hold (estimate, age-scaled gains, deadbeat) at 1 kHz: under a
     # fifth of the CPU even at a pessimistic 1.5 cycles per instruction.
     assert figures["q16_insns_per_update"] * 1.5 < 0.2 * 72_000
+
+
+def test_runner_refuses_a_missing_image(tmp_path: Path) -> None:
+    with pytest.raises(TransportUnavailable, match="no firmware image"):
+        start_qemu_tcu(tmp_path / "absent.elf")

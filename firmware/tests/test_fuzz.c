@@ -4,6 +4,7 @@
 
 #include "check.h"
 #include "protocol.h"
+#include "tcu.h"
 
 static uint32_t rng_state = 0x2545F491u;
 
@@ -95,9 +96,59 @@ static void bit_flips(void)
     CHECK(proto_rx_error_total(&rx.stats) >= 2000u);
 }
 
+/* The whole device under random traffic on both links, with valid frames mixed in (so that
+ * PARAMS with random gains, ARMs with random tokens and commands with random rhythms reach
+ * the handlers): nothing crashes, drives stay within 0..5 V, the counters account for it. */
+static void device_under_random_traffic(void)
+{
+    static tcu_t t;
+    tcu_init(&t, 0, 8);
+    hal_capture_t caps[PROTO_NUM_TACTORS];
+    memset(caps, 0, sizeof caps);
+    uint16_t mv[PROTO_NUM_TACTORS];
+    uint8_t wire[PROTO_MAX_WIRE];
+    uint32_t valid = 0;
+    for (uint32_t ms = 1; ms <= 3000u; ms++) {
+        uint8_t junk[24];
+        for (size_t i = 0; i < sizeof junk; i++) {
+            junk[i] = (rng() & 7u) == 0u ? 0u : (uint8_t)rng();
+        }
+        tcu_receive(&t, (hal_link_t)(ms & 1u), junk, sizeof junk, ms);
+        if (ms % 7u == 0u) {
+            proto_msg_t m = {.type = (uint8_t[]){PROTO_CMD_ALL, PROTO_ARM, PROTO_PARAMS}[ms % 3u],
+                             .seq = (uint8_t)ms};
+            uint8_t *raw = (uint8_t *)&m.body;
+            for (size_t i = 0; i < sizeof m.body; i++) {
+                raw[i] = (uint8_t)rng();
+            }
+            if (m.type == PROTO_ARM) {
+                m.body.arm.token = (uint16_t)(rng() & 1u); /* right now and then */
+            }
+            size_t n = proto_encode(&m, wire, sizeof wire);
+            tcu_receive(&t, HAL_LINK_HOST, wire, n, ms);
+            valid++;
+        }
+        for (unsigned i = 0; i < PROTO_NUM_TACTORS; i++) {
+            caps[i].edges += rng() & 1u;
+            caps[i].prev_edge_us = caps[i].last_edge_us;
+            caps[i].last_edge_us = ms * 1000u - (rng() % 3000u);
+        }
+        tcu_control(&t, ms, ms * 1000u, caps, mv);
+        for (unsigned i = 0; i < PROTO_NUM_TACTORS; i++) {
+            CHECK(mv[i] <= 5000u);
+        }
+    }
+    proto_telem_t tm;
+    tcu_telem(&t, 3000, &tm);
+    CHECK(tm.rx_errors > 1000u);
+    /* Valid frames arrive; a random junk run is accepted only with odds of 2^-16. */
+    CHECK(tm.rx_frames >= valid - valid / 10u && tm.rx_frames <= valid + 2u);
+}
+
 void test_fuzz(void)
 {
     random_bytes();
     long_garbage_without_delimiter();
     bit_flips();
+    device_under_random_traffic();
 }
