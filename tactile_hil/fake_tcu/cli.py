@@ -20,6 +20,7 @@ from tactile_hil.fake_tcu.server import PtyWire, TcpWire
 from tactile_hil.fake_tcu.xbee_pair import XBeePair
 
 DIE_EXIT_CODE = 3
+STOP_GRACE_S = 0.05
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -102,6 +103,9 @@ async def _serve(args: argparse.Namespace, log: TextIO | None) -> int:
         tasks.add(asyncio.create_task(_unplug(wire, args.disconnect_after, args.down_for)))
     try:
         await stop.wait()
+        # A host that closes and then stops us at once has just written its all-off and
+        # disarm: serve a little longer so that they are applied and logged.
+        await asyncio.sleep(STOP_GRACE_S)
     finally:
         for task in tasks:
             task.cancel()
