@@ -42,14 +42,17 @@ static void put_uint(const char *label, uint32_t v)
     semihost_write0(buf);
 }
 
-/* Captures of motors turning at about 700 rad/s with 8 marks (a mark every 1122 us). */
+/* Captures of motors turning at about 700 rad/s with 8 marks (a mark every 1122 us), the
+ * time since the last mark spread over the whole period as it is in operation: the age of
+ * the measurement then spans 0.56-1.7 ms, mostly past switch-hold's 0.99 ms limit, so the
+ * gain scaling (a division and a square root) runs in most updates. */
 static void spin_captures(uint32_t now_us)
 {
     tcu.sup.last_feed_ms = now_us / 1000u; /* as if the host kept talking: no watchdog trip */
     for (unsigned i = 0; i < HAL_NUM_MOTORS; i++) {
         caps[i].edges = 100u;
-        caps[i].last_edge_us = now_us - 300u - 17u * i;
-        caps[i].prev_edge_us = caps[i].last_edge_us - 1122u - i;
+        caps[i].last_edge_us = now_us - (now_us / 1000u * 389u + 71u * i) % 1122u;
+        caps[i].prev_edge_us = caps[i].last_edge_us - 1122u;
     }
 }
 
