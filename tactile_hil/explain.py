@@ -87,7 +87,8 @@ def explain(args: argparse.Namespace) -> dict[str, Any]:
     )
     pipeline = build_pipeline(settings)
     fd = steady_flight(args, pipeline.aircraft.initial.ias_kt)
-    env, inputs, out, frame = pipeline.evaluate(fd, 0.0)
+    st = pipeline.evaluate(fd, 0.0)
+    env, inputs, out, frame = st.envelope, st.flc_in, st.flc_out, st.frame
     return {
         "aircraft": pipeline.aircraft.name,
         "flight_data": _plain(fd),

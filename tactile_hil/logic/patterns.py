@@ -32,7 +32,12 @@ from tactile_hil.model import (
     TactorCommand,
 )
 
-__all__ = ["Layout", "load_layout", "make_frame", "no_data_frame", "slot_of"]
+__all__ = ["Layout", "held_slot", "load_layout", "make_frame", "no_data_frame", "slot_of"]
+
+# How far (in slot widths) a location must move past the edge of the slot on show before
+# the display moves: a value sitting on a zone edge would otherwise hop between two
+# tactors at the tick rate, which the skin feels as noise rather than as a position.
+HOLD_MARGIN = 0.2
 
 
 def slot_of(position: float) -> int:
@@ -44,6 +49,17 @@ def slot_of(position: float) -> int:
     if position >= SLOTS - 1:
         return SLOTS - 1
     return int(position) if position > 0.0 else 0
+
+
+def held_slot(position: float, previous: int | None, margin: float = HOLD_MARGIN) -> int:
+    """:func:`slot_of` with hysteresis: keep ``previous`` while ``position`` stays within
+    ``margin`` of its cell [previous, previous + 1) (the outermost cells are open-ended)."""
+    if previous is not None and math.isfinite(position):
+        low = -math.inf if previous == 0 else previous - margin
+        high = math.inf if previous == SLOTS - 1 else previous + 1 + margin
+        if low <= position < high:
+            return previous
+    return slot_of(position)
 
 
 def _remap_hz(f_hz: float, flc_hz: tuple[float, float], band_hz: tuple[float, float]) -> float:
@@ -58,12 +74,14 @@ def make_frame(
     layout: Layout,
     t_s: float,
     freq_band_hz: tuple[float, float],
+    slots: tuple[int, int] | None = None,
 ) -> TactileFrame:
     """The frame for one tick. Never raises for any FlcOutput or proximity values.
 
     ``freq_band_hz`` is what the motor can deliver (tactor.limits.reachable_band_hz). An
     output with ``fallback`` set or a non-finite value shows no location: the no-data
-    pattern unless a limit alert is due, which is shown alone.
+    pattern unless a limit alert is due, which is shown alone. ``slots`` (vertical, side)
+    overrides the nearest-term slots of the outputs (the pipeline's :func:`held_slot`).
     """
     top_hz = freq_band_hz[1]
     threshold = layout.alert_above_prox
@@ -85,19 +103,20 @@ def make_frame(
     shown = TactorCommand(
         _remap_hz(out.frequency_hz, layout.flc_frequency_hz, freq_band_hz), *layout.display
     )
+    v_slot, s_slot = slots if slots is not None else (slot_of(out.vertical), slot_of(out.side))
     if vertical_alert:
         for i in layout.vertical_tactors:
             tactors[i] = alert
         cue = Cue.ALERT_VERTICAL
     elif trusted:
-        for i in layout.vertical_slots[slot_of(out.vertical)]:
+        for i in layout.vertical_slots[v_slot]:
             tactors[i] = shown
     if side_alert:
         for i in layout.side_tactors:
             tactors[i] = alert
         cue = Cue.ALERT_SIDE  # both alerting: the enum's order ranks the side one higher
     elif trusted:
-        for i in layout.side_slots[slot_of(out.side)]:
+        for i in layout.side_slots[s_slot]:
             tactors[i] = shown
     return TactileFrame(t_s=t_s, tactors=tuple(tactors), cue=cue)
 

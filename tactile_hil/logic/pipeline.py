@@ -18,7 +18,7 @@ from tactile_hil.logic.flc.compiled import CompiledFlc
 from tactile_hil.logic.flc.definition import load_flc
 from tactile_hil.logic.flightdata import FlightDataTracker
 from tactile_hil.logic.layout import Layout, load_layout
-from tactile_hil.logic.patterns import make_frame, no_data_frame
+from tactile_hil.logic.patterns import held_slot, make_frame, no_data_frame
 from tactile_hil.model import (
     AircraftState,
     EnvelopeStatus,
@@ -48,6 +48,20 @@ def flc_inputs(fd: FlightData, env: EnvelopeStatus) -> FlcInputs:
     )
 
 
+Held = tuple[int | None, int | None]  # display slots (vertical, side) on show, or None
+
+
+@dataclass(frozen=True, slots=True)
+class Stages:
+    """What every stage after the flight data made of it."""
+
+    envelope: EnvelopeStatus
+    flc_in: FlcInputs
+    flc_out: FlcOutput
+    frame: TactileFrame
+    held: Held  # the slots shown, the hysteresis memory of the next tick
+
+
 @dataclass(slots=True)
 class Pipeline:
     aircraft: AircraftConfig
@@ -55,33 +69,39 @@ class Pipeline:
     layout: Layout
     freq_band_hz: tuple[float, float]
     tracker: FlightDataTracker
+    held: Held = (None, None)
 
     def step(self, state: AircraftState, now_s: float, wall_s: float) -> TickRecord:
         """Run every stage on ``state`` as seen at daemon time ``now_s``."""
         fd = self.tracker.update(state, now_s)
-        env, inputs, out, frame = self.evaluate(fd, state.t_s)
+        st = self.evaluate(fd, state.t_s, self.held)
+        self.held = st.held
         return TickRecord(
             t_s=state.t_s,
             wall_s=wall_s,
             state=state,
             flight=fd,
-            envelope=env,
-            flc_in=inputs,
-            flc_out=out,
-            frame=frame,
+            envelope=st.envelope,
+            flc_in=st.flc_in,
+            flc_out=st.flc_out,
+            frame=st.frame,
         )
 
-    def evaluate(
-        self, fd: FlightData, t_s: float
-    ) -> tuple[EnvelopeStatus, FlcInputs, FlcOutput, TactileFrame]:
-        """Every stage after the flight data (``tactile-hil explain`` enters here)."""
+    def evaluate(self, fd: FlightData, t_s: float, held: Held = (None, None)) -> Stages:
+        """Every stage after the flight data (``tactile-hil explain`` enters here, with
+        nothing ``held`` on show)."""
         env = evaluate_envelope(fd, self.aircraft)
         inputs = flc_inputs(fd, env)
         if not fd.valid:
             # A stale or bad field: show the "no data" cue, never a frozen flight path.
-            return env, inputs, NO_FLC_OUTPUT, no_data_frame(t_s, self.layout)
+            return Stages(env, inputs, NO_FLC_OUTPUT, no_data_frame(t_s, self.layout), held)
         out = self.flc.evaluate(inputs)
-        return env, inputs, out, make_frame(out, env, self.layout, t_s, self.freq_band_hz)
+        if out.fallback:
+            frame = make_frame(out, env, self.layout, t_s, self.freq_band_hz)
+            return Stages(env, inputs, out, frame, held)
+        slots = (held_slot(out.vertical, held[0]), held_slot(out.side, held[1]))
+        frame = make_frame(out, env, self.layout, t_s, self.freq_band_hz, slots)
+        return Stages(env, inputs, out, frame, slots)
 
     def idle_frame(self, t_s: float) -> TactileFrame:
         """The frame to show before the first state arrives."""
