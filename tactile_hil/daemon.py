@@ -16,7 +16,7 @@ from typing import TextIO
 import structlog
 
 from tactile_hil.logic.pipeline import Pipeline
-from tactile_hil.model import AircraftState, Cue, TickRecord
+from tactile_hil.model import AircraftState, Cue, Telemetry, TickRecord
 from tactile_hil.record.recorder import Recorder, flush_forever
 from tactile_hil.service.notify import Notifier, watchdog_forever
 from tactile_hil.settings import RunSettings
@@ -31,8 +31,8 @@ log = structlog.get_logger("tactile_hil.daemon")
 # that a silent stream turns into the "no data" cue within sim_stale_s + this (< 0.5 s).
 LOGIC_IDLE_S = 0.05
 LIVE_PERIOD_S = 0.2
-# Telemetry and link state are sampled this often for the recording (TELEM comes at 50 Hz).
-MONITOR_PERIOD_S = 0.01
+# The link state is sampled this often for the recording's link events.
+MONITOR_PERIOD_S = 0.02
 # systemd's watchdog is fed only while the logic side has ticked this recently.
 HEALTHY_TICK_AGE_S = 2.0
 ALERT_CUES = (Cue.ALERT_VERTICAL, Cue.ALERT_SIDE, Cue.ALERT_ENVELOPE)
@@ -173,18 +173,16 @@ class Daemon:
             if self.recorder is not None:
                 self.recorder.record_tick(rec)
 
+    def on_telemetry(self, tel: Telemetry) -> None:
+        """The TCU link's callback for every valid telemetry frame."""
+        if self.recorder is not None:
+            self.recorder.record_telemetry(self._sim_time(), tel)
+
     async def _monitor(self, link: TcuLink) -> None:
-        """Record each new telemetry frame and every link state change."""
-        seen_telem = 0
+        """Record every link state change (the state is a function of time: polled)."""
         last_state = LinkState.DOWN
         while True:
             await asyncio.sleep(MONITOR_PERIOD_S)
-            stats = link.stats
-            tel = link.latest_telemetry
-            if stats.telemetry_received != seen_telem and tel is not None:
-                seen_telem = stats.telemetry_received
-                if self.recorder is not None:
-                    self.recorder.record_telemetry(self._sim_time(), tel)
             state = link.state
             if state is not last_state:
                 log.info("tcu_link", state=state.value, was=last_state.value)

@@ -18,6 +18,7 @@ from pathlib import Path
 import structlog
 
 from tactile_hil.errors import TransportUnavailable
+from tactile_hil.tcu.link import XBEE_PREFIX
 
 log = structlog.get_logger("tactile_hil.devices")
 
@@ -81,9 +82,15 @@ async def start_fake_tcu(extra_args: list[str] | None = None) -> TcuProcess:
 
 
 async def open_tcu(spec: str) -> TcuProcess:
-    """``fake``: a fake TCU process on a pty; ``qemu``: the firmware in QEMU; else a URL."""
+    """``fake``: a fake TCU process on a pty; ``fake-xbee``: the same behind an emulated
+    XBee pair (host module in API mode 2 on the pty); ``qemu``: the firmware in QEMU;
+    else a pyserial URL, or ``xbee:URL`` for an XBee module in API mode at URL."""
     if spec == "fake":
         return await start_fake_tcu()
+    if spec == "fake-xbee":
+        tcu = await start_fake_tcu(["--xbee"])
+        tcu.url = XBEE_PREFIX + tcu.url
+        return tcu
     if spec == "qemu":
         from tactile_hil.firmware_runner import start_qemu_tcu, stop_qemu_tcu
 
@@ -94,6 +101,7 @@ async def open_tcu(spec: str) -> TcuProcess:
             await asyncio.to_thread(stop_qemu_tcu, qemu)
 
         return TcuProcess(url=url, stop_child=stop_qemu)
-    if "://" not in spec and not Path(spec).exists():
-        raise TransportUnavailable(f"TCU port {spec!r} does not exist")
+    port = spec.removeprefix(XBEE_PREFIX)
+    if "://" not in port and not Path(port).exists():
+        raise TransportUnavailable(f"TCU port {port!r} does not exist")
     return TcuProcess(url=spec)

@@ -112,8 +112,12 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
         log.info("recording", path=str(recorder.path))
         tcu = await open_tcu(settings.tcu)
         try:
-            link = TcuLink(tcu.url, command_rate_hz=settings.command_rate_hz)
             daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env())
+            link = TcuLink(
+                tcu.url,
+                command_rate_hz=settings.command_rate_hz,
+                on_telemetry=daemon.on_telemetry,
+            )
             reloader = Reloader(daemon, load)
 
             async def status(_: dict[str, Any]) -> dict[str, Any]:

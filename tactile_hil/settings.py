@@ -37,7 +37,8 @@ class RunSettings(StrictModel):
     # "rref": subscribe (default); "data": read X-Plane's Data Output sent to xplane_bind_port.
     xplane_mode: Literal["rref", "data"] = "rref"
     xplane_bind_port: int = Field(default=0, ge=0, le=65535)
-    # "fake": start the fake TCU on a pty; "qemu": the firmware under QEMU; else a pyserial URL.
+    # "fake": the fake TCU on a pty; "fake-xbee": the same behind an emulated XBee pair;
+    # "qemu": the firmware under QEMU; else a pyserial URL, or "xbee:URL" for an XBee module.
     tcu: str = "fake"
     # Logic ticks per simulated second (JSBSim itself runs at 120 Hz).
     tick_rate_hz: float = Field(default=50.0, gt=0.0, le=500.0)
@@ -102,7 +103,7 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--xplane-rate-hz", dest="xplane_rate_hz", type=int, default=None)
     p.add_argument("--xplane-mode", dest="xplane_mode", choices=["rref", "data"], default=None)
     p.add_argument("--xplane-bind-port", dest="xplane_bind_port", type=int, default=None)
-    p.add_argument("--tcu", default=None, help="fake | qemu | a pyserial URL")
+    p.add_argument("--tcu", default=None, help="fake | fake-xbee | qemu | URL | xbee:URL")
     p.add_argument("--record-dir", dest="record_dir", default=None)
     p.add_argument("--live", choices=["auto", "on", "off"], default=None)
     p.add_argument("--log-level", dest="log_level", default="info")

@@ -10,8 +10,10 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
-import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
+
+import structlog
 
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.model import TactileFrame, Telemetry
@@ -21,7 +23,7 @@ from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Connector, Port, serial_connector
 from tactile_hil.tcu.xbee_port import XBeeConnector
 
-log = logging.getLogger(__name__)
+log = structlog.get_logger(__name__)
 
 XBEE_PREFIX = "xbee:"  # "xbee:<pyserial url>": a local XBee module in API mode (AP=2)
 
@@ -60,6 +62,7 @@ class TcuLink:
     an XBeeConnector with radio statistics, and a silent link is not reopened: the local
     module is fine, the RF is out). ``connector`` replaces the URL-based one (in-process fake).
     ``params`` (its seq is ignored) is sent whenever the link comes up or the device resets.
+    ``on_telemetry`` is called with every valid TELEM (e.g. to record it), on the loop.
     """
 
     def __init__(
@@ -76,6 +79,7 @@ class TcuLink:
         arm: bool = True,
         params: p.Params | None = None,
         connector: Connector | None = None,
+        on_telemetry: Callable[[Telemetry], None] | None = None,
     ) -> None:
         self.url = url
         self._period_s = 1.0 / command_rate_hz
@@ -86,6 +90,7 @@ class TcuLink:
             connector = XBeeConnector(url[len(XBEE_PREFIX) :], baudrate)
             reopen_after_s = None
         self.connector = connector or serial_connector(url, baudrate)
+        self._on_telemetry = on_telemetry
         self._reopen_after_s = reopen_after_s
         self._want_armed = arm
         self._params = params
@@ -160,7 +165,7 @@ class TcuLink:
                 try:
                     port = await self.connector(self._on_data)
                 except TransportUnavailable as exc:
-                    log.debug("tcu: %s", exc)
+                    log.debug("tcu_unavailable", error=str(exc))
                 else:
                     if self._was_up:
                         self._bump(reconnects=1)
@@ -224,10 +229,10 @@ class TcuLink:
             new_state = sv.link_state(True, self._telem_s, now, self._stale_after_s)
             if state is LinkState.UP and new_state is LinkState.STALE:
                 self._bump(stale_events=1)
-                log.warning("tcu: link stale, no telemetry for %.0f ms", self._stale_after_s * 1e3)
+                log.warning("tcu_stale", silent_ms=round(self._stale_after_s * 1e3))
             state = new_state
             if sv.reopen_due(self._telem_s, self._opened_s, now, self._reopen_after_s):
-                log.warning("tcu: no telemetry for %.1f s, reopening", self._reopen_after_s)
+                log.warning("tcu_reopen", silent_s=self._reopen_after_s)
                 return
             self._tick(port, now)
             if self._closing.is_set():
@@ -237,7 +242,7 @@ class TcuLink:
             next_s = max(next_s + self._period_s, now)
             with contextlib.suppress(TimeoutError):
                 await asyncio.wait_for(wake.wait(), next_s - loop.time())
-        log.warning("tcu: port lost: %s", port.lost.result())
+        log.warning("tcu_port_lost", error=str(port.lost.result()))
 
     async def _drain(self, port: Port) -> None:
         # Wait for what is in flight (a radio's TX window) so that the last two frames are
@@ -312,7 +317,7 @@ class TcuLink:
     def _on_telem(self, msg: p.Telem, now_s: float) -> None:
         if msg.proto_version != p.PROTO_VERSION:
             if self._stats.bad_version == 0:
-                log.error("tcu: unknown proto_version %d, not arming", msg.proto_version)
+                log.error("tcu_unknown_version", proto_version=msg.proto_version, arming=False)
             self._bump(bad_version=1)
             return
         if sv.device_reset(self._telem, msg):
@@ -334,3 +339,8 @@ class TcuLink:
         self._telem = msg
         self._telem_s = now_s
         self._bump(telemetry_received=1)
+        if self._on_telemetry is not None:
+            try:
+                self._on_telemetry(p.telemetry_from_message(msg))
+            except Exception:  # a consumer's bug must not stop the read path
+                log.exception("tcu_telemetry_handler_failed")
