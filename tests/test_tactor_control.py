@@ -41,31 +41,30 @@ def test_printed_eq8_is_wrong_by_the_note_amount() -> None:
 
 
 def test_open_loop_is_the_steady_state_voltage() -> None:
-    v, _ = law_step(0, 0.0, 0.0, K, _one(700.0), _one(0.0), _one(0.0), LawState.zeros(1))
-    assert v[0] == pytest.approx(2.0589, abs=1e-3)
+    out = law_step(0, 0.0, 0.0, K, 700.0, 0.0, 0.0, LawState())
+    assert out.drive_v == pytest.approx(2.0589, abs=1e-3)
 
 
 def test_target_zero_turns_off_and_clears_the_integral() -> None:
-    state = dataclasses.replace(LawState.zeros(1), integ=_one(5.0))
-    v, new = law_step(2, 354.0, 31343.0, K, _one(0.0), _one(300.0), _one(0.0), state)
-    assert v[0] == 0.0
-    assert new.integ[0] == 0.0
+    new = law_step(2, 354.0, 31343.0, K, 0.0, 300.0, 0.0, LawState(integ=5.0))
+    assert new.drive_v == 0.0
+    assert new.integ == 0.0
 
 
 def test_switch_hold_does_not_integrate_while_saturated() -> None:
-    state = LawState.zeros(1)
+    state = LawState()
     for _ in range(50):  # a motor that cannot reach the target: stalled at 0 rad/s
-        v, state = law_step(3, 354.0, 31343.0, K, _one(2000.0), _one(0.0), _one(0.0), state)
-        assert v[0] == 5.0
-    assert state.integ[0] == 0.0
+        state = law_step(3, 354.0, 31343.0, K, 2000.0, 0.0, 0.0, state)
+        assert state.drive_v == 5.0
+    assert state.integ == 0.0
 
 
 def test_switch_hold_integrates_a_steady_error_while_holding() -> None:
-    state = LawState.zeros(1)
+    state = LawState()
     for _ in range(20):  # the sensor says 10 rad/s short of the target: the integral grows
-        _, state = law_step(3, 354.0, 31343.0, K, _one(700.0), _one(690.0), _one(0.0), state)
-    assert state.hold[0] == 1.0
-    assert state.integ[0] > 0.0
+        state = law_step(3, 354.0, 31343.0, K, 700.0, 690.0, 0.0, state)
+    assert state.hold == 1.0
+    assert state.integ > 0.0
 
 
 def test_controller_names() -> None:
@@ -88,20 +87,13 @@ def test_vectors_replay_from_inputs_alone() -> None:
     k = LawConstants(**{f: doc["constants"][f] for f in LawConstants.__slots__})
     assert {c["controller"] for c in doc["cases"]} == {0, 1, 2, 3}
     for case in doc["cases"]:
-        state = LawState.zeros(1)
+        state = LawState()
         for row in case["steps"]:
             target, measured, age, _dt, drive, integ, hold, omega_hat = row
-            v, state = law_step(
-                case["controller"],
-                case["kp"],
-                case["ki"],
-                k,
-                _one(target),
-                _one(measured),
-                _one(age),
-                state,
+            state = law_step(
+                case["controller"], case["kp"], case["ki"], k, target, measured, age, state
             )
-            assert v[0] == pytest.approx(drive, abs=doc["tolerance_v"])
-            assert state.integ[0] == pytest.approx(integ, rel=1e-6, abs=1e-9)
-            assert state.hold[0] == hold
-            assert state.omega_hat_rad_s[0] == pytest.approx(omega_hat, rel=1e-6, abs=1e-9)
+            assert state.drive_v == pytest.approx(drive, abs=doc["tolerance_v"])
+            assert state.integ == pytest.approx(integ, rel=1e-6, abs=1e-9)
+            assert state.hold == hold
+            assert state.omega_hat_rad_s == pytest.approx(omega_hat, rel=1e-6, abs=1e-9)

@@ -29,7 +29,7 @@ from tactile_hil.tactor.control import (
     LawConstants,
     LawState,
     controller_id,
-    law_step,
+    law_steps,
 )
 from tactile_hil.tactor.encoder import Encoder
 from tactile_hil.tactor.params import TactorParams
@@ -143,21 +143,23 @@ class TactorBank:
             ages = self._zero_ages
         else:
             measured, ages = self._encoder.read(now_s)
-        controller, kp, ki, consts = self.controller, self.kp, self.ki, self._consts
         old = self._states
-        states = [
-            law_step(controller, kp, ki, consts, target, y, age, state)
-            for target, y, age, state in zip(targets, measured, ages, old)
-        ]
+        states = law_steps(
+            self.controller, self.kp, self.ki, self._consts, targets, measured, ages, old
+        )
         drive = [state.drive_v for state in states]
-        resting = plant.gravity_sticks and not any(drive) and not np.count_nonzero(plant.omega_rad_s)
+        resting = (
+            plant.gravity_sticks and not any(drive) and not np.count_nonzero(plant.omega_rad_s)
+        )
         if resting:
             plant.hold_period()  # exact: nothing moves, so there are no edges either
         else:
             plant.run_period(np.array(drive))
             if self._encoder is not None:
                 self._encoder.record(now_s, plant.theta_grid, plant.step_s)
-        self._quiet = resting and states == old and not any(measured) and not any(targets_on(targets))
+        self._quiet = (
+            resting and states == old and not any(measured) and not any(targets_on(targets))
+        )
         self._measured, self._age, self._states = measured, ages, states
         self._ticks += 1
 

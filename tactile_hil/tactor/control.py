@@ -97,16 +97,7 @@ class LawState(NamedTuple):
 
 
 ZERO_STATE = LawState()
-
-
-# numpy's maximum/minimum semantics (the second operand wins a tie, so signed zeros come out
-# as before the port to scalars and the reference vectors stay byte-identical).
-def _max(a: float, b: float) -> float:
-    return a if a > b else b
-
-
-def _min(a: float, b: float) -> float:
-    return a if a < b else b
+_new = tuple.__new__  # LawState(...) through NamedTuple's __new__ costs twice as much
 
 
 def law_step(
@@ -119,42 +110,66 @@ def law_step(
     age_s: float,
     state: LawState,
 ) -> LawState:
-    """One control update of one motor: the next state, whose ``drive_v`` (V, in
+    """One control update of one motor (see :func:`law_steps`)."""
+    return law_steps(controller, kp, ki, k, [target_rad_s], [measured_rad_s], [age_s], [state])[0]
+
+
+def law_steps(
+    controller: int,
+    kp: float,
+    ki: float,
+    k: LawConstants,
+    targets_rad_s: list[float],
+    measured_rad_s: list[float],
+    ages_s: list[float],
+    states: list[LawState],
+) -> list[LawState]:
+    """One control update of each motor: the next states, whose ``drive_v`` (V, in
     [0, v_max]) is the output.
 
-    ``measured_rad_s`` is the sensor's speed and ``age_s`` how old it is (the time since the
+    ``measured_rad_s`` is the sensor's speed and ``ages_s`` how old it is (the time since the
     middle of the interval it averages; 0 for an ideal sensor). Only switch-hold uses the age.
     A target ≤ 0 turns the motor off (0 V); eq 9/10 then clear their integral.
-    Scalar Python: for 16 motors a loop of float operations costs a third of the same
-    arithmetic as numpy calls on 16-element arrays (call overhead dominates there).
+    Python floats in a loop over the motors: for 16 motors that costs a third of the same
+    arithmetic as numpy calls on 16-element arrays (call overhead dominates there). Clamps
+    are written ``a if a > b else b``, numpy's maximum (the second operand wins a tie), so
+    signed zeros come out as they did with numpy and the reference vectors stay identical.
     """
-    on = target_rad_s > 0.0
-    target = target_rad_s if on else 0.0
     if controller == 3:
-        return _switch_hold(kp, ki, k, on, target, measured_rad_s, age_s, state)
-    integ, hold, omega_hat = state.integ, state.hold, state.omega_hat_rad_s
-    if controller == 0:
-        v = target * k.inv_gain_v_s_per_rad + k.v_friction_v
-    else:
-        err = target - measured_rad_s
-        integ = state.integ + err * k.dt_s if on else 0.0
-        p_term = kp * err if controller == 1 else -kp * measured_rad_s
-        u = p_term + ki * integ
-        v = (measured_rad_s + k.tau_s * u) * k.inv_gain_v_s_per_rad + k.v_friction_v
-    v = _min(_max(v, 0.0), k.v_max_v) if on else 0.0
-    return LawState(integ, hold, target, v, omega_hat)
+        return _switch_hold(kp, ki, k, targets_rad_s, measured_rad_s, ages_s, states)
+    inv_g, v_c, v_max, dt, tau = k.inv_gain_v_s_per_rad, k.v_friction_v, k.v_max_v, k.dt_s, k.tau_s
+    out: list[LawState] = []
+    for target, measured, state in zip(targets_rad_s, measured_rad_s, states, strict=True):
+        on = target > 0.0
+        if not on:
+            target = 0.0
+        integ = state.integ
+        if controller == 0:
+            v = target * inv_g + v_c
+        else:
+            err = target - measured
+            integ = integ + err * dt if on else 0.0
+            p_term = kp * err if controller == 1 else -kp * measured
+            u = p_term + ki * integ
+            v = (measured + tau * u) * inv_g + v_c  # corrected eq 8: ω̇ = u
+        if on:
+            v = v if v > 0.0 else 0.0
+            v = v if v < v_max else v_max
+        else:
+            v = 0.0
+        out.append(_new(LawState, (integ, state.hold, target, v, state.omega_hat_rad_s)))
+    return out
 
 
 def _switch_hold(
     kp: float,
     ki: float,
     k: LawConstants,
-    on: bool,
-    target: float,
-    measured: float,
-    age_s: float,
-    state: LawState,
-) -> LawState:
+    targets: list[float],
+    measured_rad_s: list[float],
+    ages_s: list[float],
+    states: list[LawState],
+) -> list[LawState]:
     """Switch + hold: the time-optimal switch, then PI around the model (docs/tactor-control.md).
 
     Estimate ω̂: the model speed of the previous voltage is ω_∞ = G (V − V_c); a measurement
@@ -174,37 +189,53 @@ def _switch_hold(
     bumplessly. V_i (volts) is the learned model correction, kept across pulses. The gains
     shrink with the age of the measurement (k_p·age ≤ AGE_MARGIN, k_i by scale^1.5), so a
     sparse encoder slows the trimming loop instead of making it oscillate.
-    A motor that is off only updates ω̂ (V = 0, V_i kept, hold cleared).
+    A motor that is off only updates ω̂ (V = 0, V_i kept, hold cleared): holding needs an
+    unchanged positive target, so the full law would give the same values.
     """
-    inv_g = k.inv_gain_v_s_per_rad
-    omega_inf = (state.drive_v - k.v_friction_v) * (1.0 / inv_g)
-    if measured > 0.0:
-        omega_hat = measured + age_s * (1.0 / k.tau_s) * (omega_inf - measured)
-        feedback = measured
-    else:
-        omega_hat = _max(k.decay * state.omega_hat_rad_s + (1.0 - k.decay) * omega_inf, 0.0)
-        feedback = omega_hat
-    if not on:
-        # Holding needs hold = 1 and an unchanged positive target: never true here, so the
-        # integral takes no step and V = 0 (the same values the full law gives).
-        return LawState(state.integ, 0.0, target, 0.0, omega_hat)
-    err = target - feedback
-    scale = _min(AGE_MARGIN / _max(kp * age_s, 1e-9), 1.0)
-    base = k.v_friction_v + state.integ
-    if state.hold > 0.0 and target == state.ref_rad_s:
-        k_v = _max(k.tau_s * kp * scale - 1.0, 0.0) * inv_g
-        v = target * inv_g + base + k_v * err
-        if 0.0 < v < k.v_max_v:  # conditional integration
-            k_iv_dt = (k.tau_s * ki * inv_g * k.dt_s) * (scale * math.sqrt(scale))
-            step = k_iv_dt * err
-            v = v + step
-            integ = state.integ + step
+    inv_g, v_c, v_max, tau, decay = (
+        k.inv_gain_v_s_per_rad,
+        k.v_friction_v,
+        k.v_max_v,
+        k.tau_s,
+        k.decay,
+    )
+    g, inv_tau, rest = 1.0 / inv_g, 1.0 / tau, 1.0 - decay
+    db_gain = inv_g / (1.0 - decay)
+    tau_kp = tau * kp
+    kiv_dt = tau * ki * inv_g * k.dt_s
+    out: list[LawState] = []
+    for target, measured, age_s, state in zip(targets, measured_rad_s, ages_s, states, strict=True):
+        omega_inf = (state.drive_v - v_c) * g
+        if measured > 0.0:
+            omega_hat = measured + age_s * inv_tau * (omega_inf - measured)
+            feedback = measured
         else:
-            integ = state.integ
-        hold = 1.0
-    else:
-        v = (target - k.decay * omega_hat) * (inv_g / (1.0 - k.decay))
-        v += base
-        hold = 1.0 if 0.0 <= v <= k.v_max_v else 0.0
+            omega_hat = decay * state.omega_hat_rad_s + rest * omega_inf
+            omega_hat = omega_hat if omega_hat > 0.0 else 0.0
+            feedback = omega_hat
         integ = state.integ
-    return LawState(integ, hold, target, _min(_max(v, 0.0), k.v_max_v), omega_hat)
+        if not target > 0.0:
+            out.append(_new(LawState, (integ, 0.0, 0.0, 0.0, omega_hat)))
+            continue
+        err = target - feedback
+        scale = kp * age_s
+        scale = AGE_MARGIN / (scale if scale > 1e-9 else 1e-9)
+        scale = scale if scale < 1.0 else 1.0
+        base = v_c + integ
+        if state.hold > 0.0 and target == state.ref_rad_s:
+            k_v = tau_kp * scale - 1.0
+            k_v = (k_v if k_v > 0.0 else 0.0) * inv_g
+            v = target * inv_g + base + k_v * err
+            if 0.0 < v < v_max:  # conditional integration
+                step = kiv_dt * (scale * math.sqrt(scale)) * err
+                v = v + step
+                integ = integ + step
+            hold = 1.0
+        else:
+            v = (target - decay * omega_hat) * db_gain
+            v += base
+            hold = 1.0 if 0.0 <= v <= v_max else 0.0
+        v = v if v > 0.0 else 0.0
+        v = v if v < v_max else v_max
+        out.append(_new(LawState, (integ, hold, target, v, omega_hat)))
+    return out

@@ -46,7 +46,9 @@ class Encoder:
         columns: list[list[float]] | None = None
         start_us = start_s * 1e6
         step_us = step_s * 1e6
-        for i, (first, last) in enumerate(zip(theta_grid[0].tolist(), theta_grid[-1].tolist())):
+        for i, (first, last) in enumerate(
+            zip(theta_grid[0].tolist(), theta_grid[-1].tolist(), strict=True)
+        ):
             k_last = math.floor(last * per_rad)
             new = k_last - math.floor(first * per_rad)
             if new == 0:
@@ -75,7 +77,7 @@ class Encoder:
         now_us = float(math.floor(now_s * 1e6))
         speeds: list[float] = []
         ages: list[float] = []
-        for last, period in zip(self.last_edge_us, self.period_us):
+        for last, period in zip(self.last_edge_us, self.period_us, strict=True):
             silence = now_us - last
             interval = silence if silence > period else period
             if silence <= self.timeout_us:
