@@ -60,3 +60,27 @@ def test_every_controller_reaches_the_target_with_an_ideal_sensor(controller: in
     bank.advance(np.array([700.0]), 0.5)
     assert bank.true_rad_s[0] == pytest.approx(700.0, rel=0.015)
     assert 0.0 <= bank.drive_v[0] <= PARAMS.v_supply_v
+
+
+@pytest.mark.parametrize("marks", [0, 8])
+def test_skipped_quiet_ticks_change_nothing(marks: int) -> None:
+    # advance() skips ticks of a bank that is off, at rest and at its fixed point; trace()
+    # computes every tick. Pulses with long rests in between must agree bit for bit.
+    fast = TactorBank(PARAMS, n=4, marks_per_rev=marks, theta0_rad=np.array([0.0, 1.0, 2.0, 4.0]))
+    full = TactorBank(PARAMS, n=4, marks_per_rev=marks, theta0_rad=np.array([0.0, 1.0, 2.0, 4.0]))
+    pulse = np.array([700.0, 0.0, 1500.0, 300.0])
+    for _ in range(3):
+        for targets, duration in ((pulse, 0.05), (np.zeros(4), 0.4)):
+            for _ in range(round(duration / 0.001)):
+                fast.advance(targets, 0.001)
+            full.trace(targets, duration)
+            for a, b in (
+                (fast.true_rad_s, full.true_rad_s),
+                (fast.measured_rad_s, full.measured_rad_s),
+                (fast.measured_age_s, full.measured_age_s),
+                (fast.drive_v, full.drive_v),
+            ):
+                assert a.tobytes() == b.tobytes()
+            assert fast.law_states == full.law_states
+    assert fast.time_s == pytest.approx(full.time_s)
+    assert fast.law_states[0].integ != 0.0  # the learned correction survived the rests

@@ -3,6 +3,12 @@
 * ``tactor_bank_realtime_factor``: simulated seconds per wall-clock second for 16 motors
   (switch-hold, default encoder, the paper's gains) playing 50 ms pulses on/off at 700 rad/s
   on half of the motors and a constant 1000 rad/s on the other half; target ≥ 10.
+* ``fake_tcu_realtime_factor``: the same for the fake TCU's device core (rhythm scheduler,
+  watchdog, fault tracking, telemetry every 20 ms) with its 16-motor bank, fed a CMD_ALL
+  every 20 ms as the daemon's TcuLink does: all 16 motors in the display rhythm (50 ms on,
+  200 ms off) at frequencies spread over the motor band; target ≥ 10.
+  ``fake_tcu_realtime_factor_all_on``: the worst case, all 16 in the envelope alert rhythm
+  (150/50 ms) at the top of the band, so no motor ever comes to rest.
 * ``tactor_<figure>`` and ``tactor_<figure>_ideal``: the 0 → 700 rad/s step of switch-hold
   with the default encoder and with an ideal speed sensor (see tactile_hil.tactor.step).
 """
@@ -13,9 +19,15 @@ import time
 
 import numpy as np
 
+from tactile_hil.fake_tcu.device import TcuDevice
+from tactile_hil.model import Cue, TactileFrame, TactorCommand
 from tactile_hil.tactor.bank import TactorBank
+from tactile_hil.tactor.limits import reachable_band_hz
 from tactile_hil.tactor.params import load_tactor_params
 from tactile_hil.tactor.step import run_step
+from tactile_hil.tcu import protocol as p
+
+COMMAND_PERIOD_MS = 20  # the daemon's TcuLink sends the newest frame at 50 Hz
 
 FIGURES = ("t63_ms", "ts2_ms", "overshoot_pct", "v_peak", "steady_error_pct", "ts2_bound_ms")
 
@@ -39,10 +51,42 @@ def realtime_factor(sim_s: float = 2.0) -> float:
     return sim_s / best
 
 
+def _frames() -> tuple[TactileFrame, TactileFrame]:
+    """The display frame (16 motors, 50/200 ms, spread over the band) and the envelope alert."""
+    low, high = reachable_band_hz(load_tactor_params(), 0.05)
+    display = tuple(TactorCommand(low + (high - low) * i / 15, 50, 200) for i in range(16))
+    alert = (TactorCommand(high, 150, 50),) * 16
+    return (
+        TactileFrame(0.0, display, Cue.DISPLAY),
+        TactileFrame(0.0, alert, Cue.ALERT_ENVELOPE),
+    )
+
+
+def device_realtime_factor(frame: TactileFrame, sim_s: float = 2.0) -> float:
+    """Simulated time over process CPU time of the fake TCU's device core (best of three),
+    armed and fed ``frame`` as a CMD_ALL every COMMAND_PERIOD_MS of device time."""
+    params = load_tactor_params()
+    best = np.inf
+    for _ in range(3):
+        device = TcuDevice(TactorBank(params, n=16))
+        device.feed(p.encode(p.Arm(0, True, 0)))
+        start = time.process_time()
+        for k in range(round(sim_s * 1000 / COMMAND_PERIOD_MS)):
+            device.feed(p.encode_command(frame, k & 0xFF))
+            device.advance_to((k + 1) * COMMAND_PERIOD_MS)
+        best = min(best, time.process_time() - start)
+    return sim_s / best
+
+
 def bench_figures() -> dict[str, object]:
     """All tactor figures as one flat dict (JSON-ready; None for a step that never settled)."""
     params = load_tactor_params()
-    out: dict[str, object] = {"tactor_bank_realtime_factor": round(realtime_factor(), 2)}
+    display, alert = _frames()
+    out: dict[str, object] = {
+        "tactor_bank_realtime_factor": round(realtime_factor(), 2),
+        "fake_tcu_realtime_factor": round(device_realtime_factor(display), 2),
+        "fake_tcu_realtime_factor_all_on": round(device_realtime_factor(alert), 2),
+    }
     out["tactor_marks_per_rev"] = params.marks_per_rev
     for suffix, marks in (("", None), ("_ideal", 0)):
         figures = run_step(params, 700.0, "switch-hold", marks).as_dict()
