@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import dataclasses
 import itertools
 import shutil
 import socket
@@ -299,6 +300,33 @@ async def test_step_response_matches_the_python_fake(qemu: tuple[object, str]) -
     assert abs(fw[ms <= 100, 0].max() - ref[:100].max()) <= 0.02 * target
     assert abs(fw[late, 0].mean() - ref[100:300].mean()) <= 0.01 * target
     assert fw[late, 0].max() - fw[late, 0].min() <= 0.05 * target
+
+
+async def test_rhythm_keeps_its_phase_across_repeated_commands(qemu: tuple[object, str]) -> None:
+    """50 ms pulses every 200 ms while the link resends the same command every 20 ms: the
+    pulses still end (docs/protocol.md §5). Open loop, so drive > 0 is exactly "on"."""
+    tap = Tap()
+    params = dataclasses.replace(PARAMS, controller=0)
+    link = TcuLink(qemu[1], connector=tap.connector(qemu[1]), params=params)
+    pulses = TactileFrame(0.0, (TactorCommand(150.0, 50, 150),) * 16, Cue.DISPLAY)
+    async with running(link, Daemon(pulses)):
+        await wait_until(lambda: armed(link))
+        start = len(tap.telems)
+        await wait_until(lambda: len(tap.telems) > start + 900 // TELEM_MS)
+    t = [m for m in tap.telems[start:] if m.state & p.STATE_ARMED]
+    on = np.array([m.drive_20mv[0] > 0 for m in t])
+    ms = np.array([m.device_ms for m in t])
+    edges = np.flatnonzero(np.diff(on.astype(int)))  # index before each change
+    rises = ms[edges[on[edges + 1]] + 1]
+    falls = ms[edges[~on[edges + 1]] + 1]
+    assert len(rises) >= 3 and len(falls) >= 3
+    # Whole cycles of 200 ms, and on-periods of 50 ms, each to one telemetry period.
+    assert np.all(np.abs(np.diff(rises) - 200) <= TELEM_MS + 1)
+    widths = [f - r for r in rises for f in falls[falls > r][:1]]
+    assert widths and all(abs(w - 50) <= TELEM_MS + 1 for w in widths)
+    # Open loop drives the model's steady-state voltage of 150 Hz (2.47 V) and nothing else.
+    v_ss = load_tactor_params("set-a").v_steady_v(2 * np.pi * 150.0)
+    assert {m.drive_20mv[0] for m in t if m.drive_20mv[0] > 0} == {round(v_ss / 0.02)}
 
 
 def test_xbee_uart_carries_the_same_protocol(elf: Path) -> None:
