@@ -253,31 +253,27 @@ async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str])
     assert link.stats.device_resets == 0
 
 
-def python_step(duration_s: float) -> np.ndarray:
+def python_step(controller: int, duration_s: float) -> np.ndarray:
     """Measured speed per ms of the fake TCU's motor for the same step (rad/s)."""
-    bank = TactorBank(load_tactor_params("set-a"), n=1, controller=3)
+    bank = TactorBank(load_tactor_params("set-a"), n=1, controller=controller)
     trace = bank.trace(np.array([2 * np.pi * STEP_HZ]), duration_s)
     return trace.measured_rad_s[:, 0]
 
 
-def rise_ms(times_ms: np.ndarray, speed: np.ndarray, level: float) -> float:
-    """First time ``speed`` crosses ``level``, linearly interpolated between samples."""
-    k = int(np.argmax(speed >= level))
-    assert k > 0, "no crossing"
-    frac = (level - speed[k - 1]) / (speed[k] - speed[k - 1])
-    return float(times_ms[k - 1] + frac * (times_ms[k] - times_ms[k - 1]))
-
-
-async def test_step_response_matches_the_python_fake(qemu: tuple[object, str]) -> None:
+@pytest.mark.parametrize("controller", [0, 1, 2, 3])
+async def test_step_response_matches_the_python_fake(
+    qemu: tuple[object, str], controller: int
+) -> None:
     tap = Tap()
-    link = tapped_link(qemu[1], tap)
+    params = dataclasses.replace(PARAMS, controller=controller)
+    link = TcuLink(qemu[1], connector=tap.connector(qemu[1]), params=params)
     async with running(link, Daemon(TactileFrame.all_off(0.0))) as daemon:
         # Step only once armed with PARAMS applied, so the TELEMs around it are 5 ms apart.
         await wait_until(lambda: armed(link) and len(tap.telems) > 10)
         await wait_until(lambda: tap.telems[-1].device_ms - tap.telems[-2].device_ms == TELEM_MS)
         start = len(tap.telems)
         daemon.frame = STEP
-        await wait_until(lambda: len(tap.telems) > start + 300 // TELEM_MS)
+        await wait_until(lambda: len(tap.telems) > start + 350 // TELEM_MS)
     t = tap.telems[start:]
     on = next(i for i, m in enumerate(t) if m.drive_20mv[0] > 0)
     assert on > 0  # telemetry from before the step
@@ -285,21 +281,33 @@ async def test_step_response_matches_the_python_fake(qemu: tuple[object, str]) -
     t0 = (t[on - 1].device_ms + t[on].device_ms) / 2
     ms = np.array([m.device_ms - t0 for m in t], dtype=float)
     fw = np.array([m.speed_drad_s for m in t]) / 10.0  # (samples, 16) rad/s
-    ref = python_step(0.4)  # the fake TCU's speed at each 1 ms tick
+    ref = python_step(controller, 0.4)  # the fake TCU's speed at each 1 ms tick
     ref_ms = np.arange(len(ref), dtype=float)
     target = 2 * np.pi * STEP_HZ
     # All 16 motors are the same motor: they must agree with each other exactly.
     assert np.all(fw == fw[:, :1])
-    late = ms >= 100
-    # Tolerances: the rise to 90 % by TELEM_MS/2 (alignment) + 3 ms (the firmware's plant
-    # integrates 2 substeps per ms where the Python's does 20, which moves the first marks by
-    # some us, and the measured speed only changes at marks); the peak by 2 % and the
-    # steady mean by 1 % of the target.
-    fw_rise = rise_ms(ms, fw[:, 0], 0.9 * target)
-    assert abs(fw_rise - rise_ms(ref_ms, ref, 0.9 * target)) <= TELEM_MS / 2 + 3
-    assert abs(fw[ms <= 100, 0].max() - ref[:100].max()) <= 0.02 * target
-    assert abs(fw[late, 0].mean() - ref[100:300].mean()) <= 0.01 * target
-    assert fw[late, 0].max() - fw[late, 0].min() <= 0.05 * target
+    # The telemetry leaves the step's start open by +-TELEM_MS/2: fit that offset, then compare
+    # the reference sampled where the firmware's telemetry was (a 5 ms grid misses a sharp
+    # peak, as eq 9's, by the same amount on both sides).
+    transient = ms <= 150
+    offsets = np.arange(-TELEM_MS / 2, TELEM_MS / 2 + 0.01, 0.1)
+    misfit = [np.sum((fw[transient, 0] - np.interp(ms[transient] + d, ref_ms, ref)) ** 2)
+              for d in offsets]  # fmt: skip
+    ref_at = np.interp(ms + offsets[int(np.argmin(misfit))], ref_ms, ref)
+    steady = (ms >= 200) & (ms <= 300)  # open loop settles (2 %) at 172 ms
+    err = fw[:, 0] - ref_at
+    rms = float(np.sqrt(np.mean(err[transient] ** 2)))
+    peak = fw[transient, 0].max() - ref_at[transient].max()
+    mean = fw[steady, 0].mean() - ref_at[steady].mean()
+    # Measured: rms 0.4-1.0 rad/s, peak within 1.3, steady mean within 0.15 rad/s, for all
+    # four controllers (the firmware's plant integrates 2 substeps per ms where the Python's
+    # does 20). Tolerances, of the 700 rad/s target, leave room for a control update skipped
+    # when QEMU wakes the vCPU late on a loaded host: rms 1.5 %, peak 2 %, steady mean 0.5 %,
+    # steady ripple 5 %.
+    assert rms <= 0.015 * target
+    assert abs(peak) <= 0.02 * target
+    assert abs(mean) <= 0.005 * target
+    assert fw[steady, 0].max() - fw[steady, 0].min() <= 0.05 * target
 
 
 async def test_rhythm_keeps_its_phase_across_repeated_commands(qemu: tuple[object, str]) -> None:
