@@ -1,0 +1,460 @@
+"""Sim-to-skin latency through the real processes (DESIGN.md §7, ``sim_to_skin_*``).
+
+What is measured: the time from an AircraftState entering the daemon (the sim side's
+``publish``, i.e. the put into the daemon's state slot) to the emulated motor of the tactor
+that state lights reaching 90 % of its commanded speed.
+
+How:
+
+* This process runs the real :class:`~tactile_hil.daemon.Daemon` (real pipeline, real
+  TcuLink at ``command_rate_hz``) with :class:`StepSide`, a synthetic sim side that flies
+  level at 50 Hz and, every ``interval_s``, steps the flight-path angle between −4° and +4°
+  at a random instant between its ticks (a real source is not in phase with the link). The
+  vertical display then moves from tactor 6 (VBT6) to tactor 1 (VAT1) or back: the newly
+  lit tactor spins up from rest to 2π·112 Hz, while the side tactors keep their command.
+* A child process (``python -m tactile_hil.latency_bench --probe-tcu``) runs the fake TCU's
+  own parts (TcuDevice, DeviceRunner, PtyWire, XBeePair, the 16-motor TactorBank) on a pty,
+  with a probe around the bank: per motor, the device ms at which its target went from off
+  to on, and the device ms at which its true speed first reached 90 % of that target.
+* Stamps are time.monotonic() (CLOCK_MONOTONIC is system-wide, and asyncio's loop clock is
+  the same clock): the step's publish, the frame's submit to the link, the CMD_ALL write to
+  the port, its arrival at the fake TCU, and the device times (runner start + device ms).
+  Per step: pipeline = submit − publish, command wait = write − submit, link = arrival −
+  write, device = motor on − arrival, spin-up = 90 % − motor on.
+
+A pty has no baud rate: the ``*_115200`` figures add the CMD_ALL's time on a 115200 8N1
+wire (10 bits a byte) to every sample, which is what a real UART adds (at these command
+rates the line never queues). The XBee figures go through the fake TCU's emulated pair
+(10 ms one-way air delay, no loss).
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import contextlib
+import dataclasses
+import json
+import math
+import os
+import random
+import signal
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tactile_hil.model import AircraftState, TactileFrame
+from tactile_hil.sources import Publish
+from tactile_hil.tcu import protocol as p
+from tactile_hil.tcu.link import XBEE_PREFIX, TcuLink
+from tactile_hil.tcu.transport import Connector, DataCallback, Port, serial_connector
+
+GAMMAS_DEG = (-4.0, 4.0)  # vertical slots lighting tactor 6 (back) and tactor 1 (abdomen)
+TICK_S = 0.02  # the synthetic source's rate, as the JSBSim side's default 50 Hz
+WARMUP_S = 1.0  # link up and armed, tracker primed, before the first step
+REACHED = 0.9  # fraction of the commanded change of speed
+UART_BITS_PER_BYTE = 10
+UART_BAUD = 115200
+PROBE_START_TIMEOUT_S = 20.0
+
+
+# --- this process: the daemon and its synthetic sim side ------------------------------
+
+
+def level_state(t_s: float, now_s: float, gamma_deg: float) -> AircraftState:
+    """A complete, fresh state at 100 kt, wings level, climbing at ``gamma_deg``."""
+    from tactile_hil.record.sample import KT_TO_MPS, synthetic_tick
+
+    base = synthetic_tick(0.0, 0.0).state
+    v = base.ias_kt * KT_TO_MPS
+    g = math.radians(gamma_deg)
+    return dataclasses.replace(
+        base,
+        t_s=t_s,
+        v_north_mps=v * math.cos(g),
+        v_east_mps=0.0,
+        v_down_mps=-v * math.sin(g),
+        pitch_deg=gamma_deg + 3.0,
+        roll_deg=0.0,
+        nx_g=math.sin(g),
+        a_north_mps2=0.0,
+        a_east_mps2=0.0,
+        stamp_s=dict.fromkeys(base.stamp_s, now_s),
+    )
+
+
+class StepSide:
+    """Synthetic SimSide: level flight at 50 Hz, a gamma step every ``interval_s``.
+
+    ``steps`` holds (monotonic time of the publish, gamma after the step) per step.
+    """
+
+    def __init__(self, count: int, interval_s: float, seed: int = 1) -> None:
+        self.count = count
+        self.interval_s = interval_s
+        self.steps: list[tuple[float, float]] = []
+        self._rng = random.Random(seed)
+        self._published = 0
+
+    def rate(self) -> float:
+        return 1.0
+
+    def stats(self) -> dict[str, object]:
+        return {"published": self._published, "steps": len(self.steps)}
+
+    async def run(self, publish: Publish) -> None:
+        loop = asyncio.get_running_loop()
+        t0 = loop.time()
+        gamma = GAMMAS_DEG[0]
+        next_step = t0 + WARMUP_S
+        while len(self.steps) < self.count:
+            now = loop.time()
+            if now >= next_step:
+                # Land the step between two ticks, at a random phase of the link's period.
+                await asyncio.sleep(self._rng.uniform(0.0, TICK_S))
+                gamma = GAMMAS_DEG[1] if gamma == GAMMAS_DEG[0] else GAMMAS_DEG[0]
+                now = loop.time()
+                self.steps.append((time.monotonic(), gamma))
+                next_step += self.interval_s
+            publish(level_state(now - t0, now, gamma))
+            self._published += 1
+            await asyncio.sleep(TICK_S)
+
+
+class ProbeLink(TcuLink):
+    """The real TcuLink, remembering when each frame was submitted (monotonic, frame)."""
+
+    def __init__(self, url: str, **kwargs: Any) -> None:
+        super().__init__(url, **kwargs)
+        self.submits: list[tuple[float, TactileFrame]] = []
+
+    def submit(self, frame: TactileFrame) -> None:
+        self.submits.append((time.monotonic(), frame))
+        super().submit(frame)
+
+
+@dataclass(slots=True)
+class _StampedPort:
+    """A Port that remembers when each write was handed to it (monotonic, bytes)."""
+
+    inner: Port
+    writes: list[tuple[float, bytes]]
+
+    @property
+    def lost(self) -> asyncio.Future[BaseException | None]:
+        return self.inner.lost
+
+    def write(self, data: bytes) -> None:
+        self.writes.append((time.monotonic(), data))
+        self.inner.write(data)
+
+    def pending_bytes(self) -> int:
+        return self.inner.pending_bytes()
+
+    def close(self) -> None:
+        self.inner.close()
+
+
+def _stamping(connector: Connector, writes: list[tuple[float, bytes]]) -> Connector:
+    async def connect(on_data: DataCallback) -> Port:
+        return _StampedPort(await connector(on_data), writes)
+
+    return connect
+
+
+# --- the child process: the fake TCU's parts with a probe on the motors ----------------
+
+
+class ProbeBank:
+    """A MotorBank around a TactorBank: logs, per motor, when its target went from off to
+    on and when its true speed first reached REACHED of that target (device ms)."""
+
+    def __init__(self, bank: Any, emit: Callable[[dict[str, object]], None]) -> None:
+        self.bank = bank
+        self._emit = emit
+        self._ms = 0
+        self._on = np.zeros(bank.n, dtype=bool)
+        self._tracking: dict[int, tuple[int, float]] = {}  # motor -> (on ms, target)
+
+    def advance(self, targets_rad_s: Any, duration_s: float) -> None:
+        start_ms = self._ms
+        self._ms += round(duration_s * 1000)
+        self.bank.advance(targets_rad_s, duration_s)
+        on = np.asarray(targets_rad_s) > 0.0
+        for i in np.flatnonzero(on & ~self._on).tolist():
+            self._tracking[i] = (start_ms, float(targets_rad_s[i]))
+        self._on = on
+        if not self._tracking:
+            return
+        speeds = self.bank.true_rad_s
+        for i, (on_ms, target) in list(self._tracking.items()):
+            if targets_rad_s[i] != target:
+                del self._tracking[i]  # switched off or retargeted before it got there
+            elif speeds[i] >= REACHED * target:
+                del self._tracking[i]
+                self._emit({"kind": "reached", "motor": i, "on_ms": on_ms, "ms": self._ms})
+
+    def set_controller(self, controller: int, kp: float, ki: float) -> None:
+        self.bank.set_controller(controller, kp, ki)
+
+    @property
+    def measured_rad_s(self) -> Any:
+        return self.bank.measured_rad_s
+
+    @property
+    def drive_v(self) -> Any:
+        return self.bank.drive_v
+
+
+async def _probe_tcu(xbee: bool, events_path: str) -> int:
+    """Serve the fake TCU on a pty (``PTY <path>`` on stdout) until SIGTERM."""
+    from tactile_hil.fake_tcu.device import TcuDevice
+    from tactile_hil.fake_tcu.runner import DeviceRunner
+    from tactile_hil.fake_tcu.server import PtyWire
+    from tactile_hil.fake_tcu.xbee_pair import XBeePair
+    from tactile_hil.tactor.bank import TactorBank
+    from tactile_hil.tactor.params import load_tactor_params
+
+    loop = asyncio.get_running_loop()
+    events: list[dict[str, object]] = []
+    bank = ProbeBank(TactorBank(load_tactor_params(), n=16), events.append)
+    device = TcuDevice(bank)
+    runner = DeviceRunner(device, loop.time)
+    events.append({"kind": "t0", "t": loop.time() - runner.elapsed_s})
+    decoder = p.FrameDecoder()
+
+    def to_device(data: bytes) -> None:
+        now = time.monotonic()
+        runner.receive(data)
+        for msg in decoder.feed(data):
+            if isinstance(msg, p.CmdAll):
+                on = [i for i, f in enumerate(msg.freq_dhz) if f > 0]
+                events.append({"kind": "rx", "t": now, "ms": device.device_ms, "on": on})
+
+    stop = asyncio.Event()
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        loop.add_signal_handler(sig, stop.set)
+    pair = XBeePair(delay_s=0.01) if xbee else None
+    wire = PtyWire(to_device if pair is None else lambda d: pair.from_host(d, loop.time()))
+    sys.stdout.write(f"PTY {wire.open()}\n")
+    sys.stdout.flush()
+    tasks = [asyncio.create_task(runner.run())]
+    if pair is None:
+        runner.attach(wire.write)
+    else:
+        runner.attach(lambda d: pair.from_device(d, loop.time()))
+
+        async def relay() -> None:
+            while True:
+                to_host, data = pair.poll(loop.time())
+                if to_host:
+                    wire.write(to_host)
+                if data:
+                    to_device(data)
+                await asyncio.sleep(0.001)
+
+        tasks.append(asyncio.create_task(relay()))
+    await stop.wait()
+    for task in tasks:
+        task.cancel()
+    wire.close()
+    Path(events_path).write_text("".join(json.dumps(e) + "\n" for e in events))
+    return 0
+
+
+async def _start_probe(xbee: bool, events_path: str) -> tuple[asyncio.subprocess.Process, str]:
+    args = [sys.executable, "-m", "tactile_hil.latency_bench", "--probe-tcu"]
+    args += ["--events", events_path] + (["--xbee"] if xbee else [])
+    proc = await asyncio.create_subprocess_exec(*args, stdout=asyncio.subprocess.PIPE)
+    assert proc.stdout is not None
+    line = await asyncio.wait_for(proc.stdout.readline(), PROBE_START_TIMEOUT_S)
+    text = line.decode().strip()
+    if not text.startswith("PTY "):
+        proc.kill()
+        await proc.wait()
+        raise RuntimeError(f"probe TCU failed to start (said {text!r})")
+    return proc, text.removeprefix("PTY ")
+
+
+# --- one run and its analysis ------------------------------------------------------------
+
+
+@dataclass(frozen=True, slots=True)
+class Sample:
+    """One step, stamps in s (monotonic) from its publish; ``reached_s`` is the latency.
+
+    ``wire_bytes``: the CMD_ALL's length as written (what a UART would clock out)."""
+
+    submit_s: float
+    write_s: float
+    arrive_s: float
+    motor_on_s: float
+    reached_s: float
+    wire_bytes: int
+
+    def uart_s(self) -> float:
+        """Time of the CMD_ALL on a 115200 8N1 line, s."""
+        return self.wire_bytes * UART_BITS_PER_BYTE / UART_BAUD
+
+
+def analyse(
+    steps: list[tuple[float, float]],
+    submits: list[tuple[float, TactileFrame]],
+    writes: list[tuple[float, bytes]],
+    events: list[dict[str, Any]],
+) -> list[Sample]:
+    """Match every step to its frame, write, arrival and motor events (see module doc)."""
+    t0 = next(e["t"] for e in events if e["kind"] == "t0")
+    sent: list[tuple[float, tuple[p.CmdAll, int]]] = []
+    decoder = p.FrameDecoder()
+    for t, data in writes:  # the link writes one encoded message at a time
+        sent += [(t, (m, len(data))) for m in decoder.feed(data) if isinstance(m, p.CmdAll)]
+    arrivals = [(float(e["t"]), e["on"]) for e in events if e["kind"] == "rx"]
+    reached = [
+        (t0 + e["on_ms"] / 1000.0, (e["motor"], t0 + e["ms"] / 1000.0))
+        for e in events
+        if e["kind"] == "reached"
+    ]
+    samples = []
+    previous: TactileFrame | None = None
+    for (t_pub, _), (t_next, _) in zip(steps, [*steps[1:], (math.inf, 0.0)], strict=True):
+        frame = next((f for t, f in submits if t >= t_pub), None)
+        if frame is None:
+            break
+        lit = [i for i, c in enumerate(frame.tactors) if c.active]
+        new = [i for i in lit if previous is None or not previous.tactors[i].active]
+        previous = frame
+        if len(new) != 1:
+            continue  # the first step (nothing to compare with) or an unexpected frame
+        motor = new[0]
+        t_sub = next((t for t, f in submits if t >= t_pub and f.tactors[motor].active), math.nan)
+        t_wr, size = next(
+            ((t, n) for t, (c, n) in sent if t >= t_sub and c.freq_dhz[motor] > 0), (math.nan, 0)
+        )
+        t_rx = next((t for t, on in arrivals if t >= t_wr and motor in on), math.nan)
+        hit = next(((t, x) for t, x in reached if t >= t_rx - 2e-3 and x[0] == motor), None)
+        if hit is None or not hit[1][1] < t_next:
+            continue
+        t_on, (_, t_hit) = hit
+        stamps = (t_sub - t_pub, t_wr - t_pub, t_rx - t_pub, t_on - t_pub, t_hit - t_pub)
+        samples.append(Sample(*stamps, size))
+    return samples
+
+
+async def measure(
+    command_rate_hz: float = 50.0, xbee: bool = False, count: int = 40, interval_s: float = 0.3
+) -> list[Sample]:
+    """Run the daemon against the probe TCU for ``count`` steps; the matched samples."""
+    from tactile_hil.daemon import Daemon
+    from tactile_hil.logic.pipeline import build_pipeline
+    from tactile_hil.settings import RunSettings
+    from tactile_hil.tcu.xbee_port import XBeeConnector
+
+    with tempfile.TemporaryDirectory() as tmp:
+        events_path = os.path.join(tmp, "events.jsonl")
+        proc, path = await _start_probe(xbee, events_path)
+        try:
+            settings = RunSettings(command_rate_hz=command_rate_hz, live="off")
+            sim = StepSide(count, interval_s)
+            daemon = Daemon(settings, build_pipeline(settings), sim)
+            writes: list[tuple[float, bytes]] = []
+            inner = XBeeConnector(path) if xbee else serial_connector(path)
+            link = ProbeLink(
+                (XBEE_PREFIX if xbee else "") + path,
+                command_rate_hz=command_rate_hz,
+                connector=_stamping(inner, writes),
+                reopen_after_s=None if xbee else 2.0,
+            )
+            await daemon.run(link, None)
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                proc.send_signal(signal.SIGTERM)
+            await asyncio.wait_for(proc.wait(), 10.0)
+        events = [json.loads(line) for line in Path(events_path).read_text().splitlines()]
+    return analyse(sim.steps, link.submits, writes, events)
+
+
+def _pct(values: list[float], q: float) -> float:
+    """The q-quantile (0..1) by linear interpolation, in ms rounded to 0.1."""
+    ordered = sorted(values)
+    pos = q * (len(ordered) - 1)
+    lo = math.floor(pos)
+    hi = min(lo + 1, len(ordered) - 1)
+    return round((ordered[lo] + (ordered[hi] - ordered[lo]) * (pos - lo)) * 1e3, 1)
+
+
+def summarise(samples: list[Sample], prefix: str, uart: bool = False) -> dict[str, object]:
+    """p50/p95 of the total and of every stage, in ms; ``uart`` adds each CMD_ALL's time
+    on a 115200 wire to the link stage (and so to the total)."""
+    if not samples:
+        return {f"{prefix}_p95_ms": None, f"{prefix}_samples": 0}
+    wire = [s.uart_s() if uart else 0.0 for s in samples]
+    total = [s.reached_s + w for s, w in zip(samples, wire, strict=True)]
+    stages = {
+        "pipeline": [s.submit_s for s in samples],
+        "command_wait": [s.write_s - s.submit_s for s in samples],
+        "link": [s.arrive_s - s.write_s + w for s, w in zip(samples, wire, strict=True)],
+        "device": [s.motor_on_s - s.arrive_s for s in samples],
+        "spin_up": [s.reached_s - s.motor_on_s for s in samples],
+    }
+    out: dict[str, object] = {
+        f"{prefix}_p50_ms": _pct(total, 0.5),
+        f"{prefix}_p95_ms": _pct(total, 0.95),
+        f"{prefix}_max_ms": round(max(total) * 1e3, 1),
+        f"{prefix}_samples": len(samples),
+    }
+    for name, values in stages.items():
+        out[f"{prefix}_{name}_p50_ms"] = _pct(values, 0.5)
+        out[f"{prefix}_{name}_p95_ms"] = _pct(values, 0.95)
+    return out
+
+
+def bench_figures(count: int = 40) -> dict[str, object]:
+    """Sim-to-skin figures: serial (pty, and with 115200 baud added) at 50 and 100 Hz
+    commands, and over the emulated XBee pair at 50 Hz (about 45 s of wall time)."""
+    serial50 = asyncio.run(measure(50.0, count=count))
+    serial100 = asyncio.run(measure(100.0, count=count))
+    xbee50 = asyncio.run(measure(50.0, xbee=True, count=count))
+    out: dict[str, object] = {"sim_to_skin_command_rate_hz": 50.0}
+    if serial50:
+        out["sim_to_skin_wire_ms_at_115200"] = round(serial50[0].uart_s() * 1e3, 2)
+    out.update(summarise(serial50, "sim_to_skin"))
+    out.update(summarise(serial50, "sim_to_skin_115200", uart=True))
+    out.update(summarise(serial100, "sim_to_skin_100hz_115200", uart=True))
+    out.update(summarise(xbee50, "sim_to_skin_xbee"))
+    out["sim_to_skin_method"] = (
+        "real Daemon (pipeline, TcuLink) in the bench process with a synthetic 50 Hz source "
+        "stepping gamma -4/+4 deg at a random phase every 0.3 s (the display moves between "
+        "tactors 6 and 1); fake TCU parts in a child process on a pty with a probe on the "
+        "16-motor bank; CLOCK_MONOTONIC stamps from the state's publish to the newly lit "
+        "motor's true speed reaching 90% of its target (2*pi*112 Hz, from rest); the "
+        "_115200 figures add the CMD_ALL's 115200 8N1 wire time a pty does not have"
+    )
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``--probe-tcu``: the child; otherwise print the figures as JSON."""
+    parser = argparse.ArgumentParser(prog="latency-bench", description=__doc__)
+    parser.add_argument("--probe-tcu", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--events", help=argparse.SUPPRESS)
+    parser.add_argument("--xbee", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--count", type=int, default=40, help="steps per configuration")
+    args = parser.parse_args(argv)
+    if args.probe_tcu:
+        return asyncio.run(_probe_tcu(args.xbee, args.events))
+    from tactile_hil.logs import configure_logging
+
+    configure_logging(level="warning")  # the daemon's link events would mix with the JSON
+    print(json.dumps(bench_figures(args.count), indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
