@@ -154,7 +154,7 @@ class TactorBank:
         if resting:
             plant.hold_period()  # exact: nothing moves, so there are no edges either
         else:
-            plant.run_period(np.array(drive))
+            plant.run_clamped(np.array(drive))
             if self._encoder is not None:
                 self._encoder.record(now_s, plant.theta_grid, plant.step_s)
         self._quiet = (

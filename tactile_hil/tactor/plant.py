@@ -16,9 +16,12 @@ pass of numpy calls on a (substeps+1, N) grid (20 kHz by default):
   moves θ by ≈ 2 mrad per ms, a 5e-3 rad/s error in ω per period);
 * θ is the trapezoid integral of ω on the grid.
 
-It matches RK4 at 100 kHz within 0.05 rad/s (tests/test_tactor_plant.py) and costs about 25
-numpy calls per millisecond instead of about 60 per RK4 substep, which is what lets 16 motors
-run 10x faster than real time.
+Everything but the sine is linear in (θ0, ω0, u) with u = V − sign(ω)·c/K_a the drive net of
+friction, so the grids are three matrix products with matrices built once: θ_lin = L·s,
+[θ; ω] = M·s − B·sin θ_lin, s = (θ0, ω0, u) per motor. It matches RK4 at 100 kHz within
+0.05 rad/s (tests/test_tactor_plant.py) and costs about 12 numpy calls per millisecond for
+all motors (an RK4 substep alone is about 60), which is what lets 16 motors run well over
+10x faster than real time.
 
 Friction is Karnopp's model: inside |ω| < ``STICK_BAND_RAD_S`` the motor sticks while the
 applied torque (drive minus gravity) is within ±c; it breaks away in the direction of the
@@ -58,30 +61,44 @@ class TactorPlant:
         self.period_s = period_s
         self.step_s = period_s / substeps
         self.v_max = params.v_supply_v
-        self._tau = params.tau_s
-        self._a_v = params.k_t_nm_per_a / (params.j_kg_m2 * params.r_ohm)  # rad/s² per V
+        tau = params.tau_s
+        a_v = params.k_t_nm_per_a / (params.j_kg_m2 * params.r_ohm)  # rad/s² per V
         self._f_c = params.c_nm / params.j_kg_m2  # rad/s²
         self._g_m = params.gravity_nm / params.j_kg_m2  # rad/s²
-        t = np.arange(substeps + 1, dtype=np.float64)[:, None] * self.step_s
+        self._v_f = self._f_c / a_v  # V: friction as a drive voltage
+        self._a_v = a_v
+        rows = substeps + 1
+        t = np.arange(rows, dtype=np.float64)[:, None] * self.step_s
         self.t_grid_s = t  # offsets of the grid points inside a period, (substeps+1, 1)
-        self._decay = np.exp(-t / self._tau)
-        self._rise = self._tau * (1.0 - self._decay)
-        # Running trapezoid integral along the grid as one matrix product (cheaper than
-        # cumsum on small arrays): (trap @ y)[k] = ∫_0^{t_k} y dt.
-        trap = np.tril(np.ones((substeps + 1, substeps + 1)))
+        decay = np.exp(-t / tau)
+        rise = tau * (1.0 - decay)
+        # Running trapezoid integral along the grid as one matrix: (trap @ y)[k] = ∫_0^{t_k} y.
+        trap = np.tril(np.ones((rows, rows)))
         trap[:, 0] = 0.5
-        trap[np.arange(1, substeps + 1), np.arange(1, substeps + 1)] = 0.5
+        trap[np.arange(1, rows), np.arange(1, rows)] = 0.5
         trap[0, 0] = 0.0
-        self._trap = trap * self.step_s
-        # Gravity convolution δω_k = −e^{−t_k/τ} ∫_0^{t_k} e^{s/τ} g_m sin θ(s) ds, folded
-        # into one matrix applied to sin θ on the grid.
-        self._gravity = self._decay * self._trap * (np.exp(t / self._tau) * self._g_m).T
+        trap *= self.step_s
+        self._trap = trap
+        # Linear part, exact, with ω_∞ = τ a u: ω_lin = ω0 e^{−t/τ} + τ a u (1 − e^{−t/τ}),
+        # θ_lin = θ0 + ω0 τ (1 − e^{−t/τ}) + τ a u (t − τ (1 − e^{−t/τ})).
+        omega_lin = np.hstack([np.zeros_like(t), decay, a_v * rise])
+        theta_lin = np.hstack([np.ones_like(t), rise, a_v * tau * (t - rise)])
+        # Gravity convolution δω_k = −e^{−t_k/τ} ∫_0^{t_k} e^{s/τ} g_m sin θ(s) ds on the grid.
+        gravity = decay * trap * (np.exp(t / tau) * self._g_m).T
+        # θ itself is θ0 + the trapezoid integral of ω (as before the matrices were folded).
+        theta_out = np.hstack([np.ones_like(t), np.zeros_like(t), np.zeros_like(t)])
+        theta_out += trap @ omega_lin
+        self._lin = np.vstack([theta_lin, theta_out, omega_lin])  # (3 rows, 3)
+        self._gravity = np.vstack([trap @ gravity, gravity])  # (2 rows, rows)
+        self._rows = rows
+        self._state = np.zeros((3, n))  # s = (θ0, ω0, u) of the period being run
         self.theta_rad = np.zeros(n) + theta0_rad
         self.omega_rad_s = np.zeros(n)
-        self.theta_grid = np.zeros((substeps + 1, n))
-        self.omega_grid = np.zeros((substeps + 1, n))
+        self.theta_grid = np.zeros((rows, n))
+        self.omega_grid = np.zeros((rows, n))
         # With m g r ≤ c a motor at rest under 0 V can never break away (hold_period).
         self.gravity_sticks = self._g_m <= self._f_c
+        self._holding = False  # the last period was a hold_period
 
     def run_period(self, volts: FloatArray) -> None:
         """Advance every motor by one period at constant drive ``volts`` (clamped to 0..v_max).
@@ -89,56 +106,65 @@ class TactorPlant:
         Afterwards ``theta_grid`` and ``omega_grid`` hold the trajectory on the grid
         (row 0 = start of the period), and ``theta_rad``/``omega_rad_s`` the final state.
         """
-        v = np.minimum(np.maximum(volts, 0.0), self.v_max)
+        self.run_clamped(np.minimum(np.maximum(volts, 0.0), self.v_max))
+
+    def run_clamped(self, volts: FloatArray) -> None:
+        """:meth:`run_period` for ``volts`` already within [0, v_max] (a controller's output)."""
+        self._holding = False
+        s = self._state
         # θ is kept in [0, 2π) at period starts: encoder marks sit at multiples of 2π/n, so
         # this shift changes no edge, and sin θ stays accurate over hours of running.
-        theta0 = np.remainder(self.theta_rad, TWO_PI)
+        theta0 = np.remainder(self.theta_rad, TWO_PI, out=s[0])
         omega0 = self.omega_rad_s
-        drive = self._a_v * v
         # Common case first: every motor turning forward outside the stick band, so the
-        # friction sign is +1 and the Karnopp branch is skipped (same values, fewer calls).
+        # friction sign is +1 and the Karnopp branch is skipped.
         forward = not np.count_nonzero(omega0 < STICK_BAND_RAD_S)
         if forward:
-            omega_inf = self._tau * (drive - self._f_c)
+            s[1] = omega0
+            np.subtract(volts, self._v_f, out=s[2])
         else:
             in_band = np.abs(omega0) < STICK_BAND_RAD_S
             direction = np.sign(omega0)
             if np.count_nonzero(in_band):
-                applied = drive - self._g_m * np.sin(theta0)
+                applied = self._a_v * volts - self._g_m * np.sin(theta0)
                 stuck = in_band & (np.abs(applied) <= self._f_c)
                 direction = np.where(in_band, np.sign(applied), direction)
                 direction[stuck] = 0.0
                 omega0 = np.where(stuck, 0.0, omega0)
-            # Linear part, exact: ω_lin = ω_∞ + (ω0 − ω_∞) e^{−t/τ}, θ_lin its integral.
-            omega_inf = self._tau * (drive - direction * self._f_c)
-        excess = omega0 - omega_inf
-        theta = theta0 + omega_inf * self.t_grid_s + excess * self._rise
-        # Gravity by variation of constants along θ_lin (one Picard step).
-        omega = omega_inf + excess * self._decay - self._gravity @ np.sin(theta)
-        # Karnopp: a motor that reaches zero sticks there; a stuck one does not move at all.
+            # A stuck motor (direction 0) gets no net drive and no gravity: it stays put.
+            moving = np.abs(direction)
+            s[1] = omega0
+            np.multiply(volts - direction * self._v_f, moving, out=s[2])
+        lin = self._lin @ s
+        rows = self._rows
+        sin_theta = np.sin(lin[:rows])  # θ_lin: gravity along it (one Picard step)
+        if not forward:
+            sin_theta *= moving
+        grids = lin[rows:] - self._gravity @ sin_theta
+        theta, omega = grids[:rows], grids[rows:]
+        # Karnopp: a motor that reaches zero sticks there for the rest of the period.
         # Row 0 is the start state (0 for a motor breaking away from rest), so test from row 1.
-        if forward:
-            below = omega[1:] < 0.0
-        else:
-            omega *= np.abs(direction)
-            below = omega[1:] * direction < 0.0
+        below = omega[1:] < 0.0 if forward else omega[1:] * direction < 0.0
         if np.count_nonzero(below):
             omega[1:][np.maximum.accumulate(below, axis=0)] = 0.0
+            theta = theta0 + self._trap @ omega
         self.omega_grid = omega
-        self.theta_grid = theta0 + self._trap @ omega
-        self.theta_rad = self.theta_grid[-1]
+        self.theta_grid = theta
+        self.theta_rad = theta[-1]
         self.omega_rad_s = omega[-1]
 
     def hold_period(self) -> None:
         """Advance a bank whose motors are all at rest with 0 V by one period, exactly.
 
-        Only valid when ``at_rest`` holds: each motor sticks (gravity cannot break it away,
-        ``gravity_sticks``), so θ and ω stay put; the grids are filled as run_period would.
+        Only valid when every motor has ω = 0 and gets 0 V, and ``gravity_sticks``: each
+        motor sticks, so θ and ω stay put; the grids are filled as run_period would. A
+        second period in a row changes nothing at all, so it returns at once.
         """
+        if self._holding:
+            return
+        self._holding = True
         theta0 = np.remainder(self.theta_rad, TWO_PI)
         self.theta_grid = np.broadcast_to(theta0, self.theta_grid.shape)
         self.omega_grid = np.zeros_like(self.omega_grid)
         self.theta_rad = theta0
-        # The signed zero run_period leaves (0 − gravity, times 0): an ideal sensor passes it
-        # on, and the reference vectors record it.
-        self.omega_rad_s = np.where(np.sin(theta0) > 0.0, -0.0, 0.0)
+        self.omega_rad_s = np.zeros_like(self.omega_rad_s)
