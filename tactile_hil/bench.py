@@ -26,6 +26,8 @@ GROUPS: dict[str, str] = {
     "tcu": "tactile_hil.tcu.bench",
     "record": "tactile_hil.record.bench",
     "system": "tactile_hil.system_bench",
+    "latency": "tactile_hil.latency_bench",
+    "soak": "tactile_hil.soak",
 }
 
 
