@@ -140,10 +140,10 @@ def law_steps(
     inv_g, v_c, v_max, dt, tau = k.inv_gain_v_s_per_rad, k.v_friction_v, k.v_max_v, k.dt_s, k.tau_s
     out: list[LawState] = []
     for target, measured, state in zip(targets_rad_s, measured_rad_s, states, strict=True):
+        integ, hold, _, _, omega_hat = state  # unpacking beats attribute lookups
         on = target > 0.0
         if not on:
             target = 0.0
-        integ = state.integ
         if controller == 0:
             v = target * inv_g + v_c
         else:
@@ -157,7 +157,7 @@ def law_steps(
             v = v if v < v_max else v_max
         else:
             v = 0.0
-        out.append(_new(LawState, (integ, state.hold, target, v, state.omega_hat_rad_s)))
+        out.append(_new(LawState, (integ, hold, target, v, omega_hat)))
     return out
 
 
@@ -205,15 +205,15 @@ def _switch_hold(
     kiv_dt = tau * ki * inv_g * k.dt_s
     out: list[LawState] = []
     for target, measured, age_s, state in zip(targets, measured_rad_s, ages_s, states, strict=True):
-        omega_inf = (state.drive_v - v_c) * g
+        integ, hold, ref, drive, omega_hat = state
+        omega_inf = (drive - v_c) * g
         if measured > 0.0:
             omega_hat = measured + age_s * inv_tau * (omega_inf - measured)
             feedback = measured
         else:
-            omega_hat = decay * state.omega_hat_rad_s + rest * omega_inf
+            omega_hat = decay * omega_hat + rest * omega_inf
             omega_hat = omega_hat if omega_hat > 0.0 else 0.0
             feedback = omega_hat
-        integ = state.integ
         if not target > 0.0:
             out.append(_new(LawState, (integ, 0.0, 0.0, 0.0, omega_hat)))
             continue
@@ -222,7 +222,7 @@ def _switch_hold(
         scale = AGE_MARGIN / (scale if scale > 1e-9 else 1e-9)
         scale = scale if scale < 1.0 else 1.0
         base = v_c + integ
-        if state.hold > 0.0 and target == state.ref_rad_s:
+        if hold > 0.0 and target == ref:
             k_v = tau_kp * scale - 1.0
             k_v = (k_v if k_v > 0.0 else 0.0) * inv_g
             v = target * inv_g + base + k_v * err

@@ -41,31 +41,44 @@ class Encoder:
         self._per_rad = 1.0 / self.pitch_rad
 
     def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
-        """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart)."""
-        per_rad = self._per_rad
+        """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart).
+
+        A column rises through each mark once (forward rotation), so a bisection finds the
+        first row at or past it; the edge lies between that row and the one before (row 1
+        at least), by linear interpolation. The stamp is the µs timer value, floored.
+        """
+        per_rad, pitch = self._per_rad, self.pitch_rad
+        last_edge, period, count = self.last_edge_us, self.period_us, self.edge_count
         columns: list[list[float]] | None = None
         start_us = start_s * 1e6
         step_us = step_s * 1e6
+        floor = math.floor
         for i, (first, last) in enumerate(
             zip(theta_grid[0].tolist(), theta_grid[-1].tolist(), strict=True)
         ):
-            k_last = math.floor(last * per_rad)
-            new = k_last - math.floor(first * per_rad)
+            k_last = floor(last * per_rad)
+            new = k_last - floor(first * per_rad)
             if new == 0:
                 continue
-            self.edge_count[i] += new
+            count[i] += new
             if new < 0:
                 continue
             if columns is None:
                 columns = theta_grid.T.tolist()
             column = columns[i]
-            stamp = _stamp(column, k_last * self.pitch_rad, start_us, step_us)
-            if new >= 2:
-                previous = _stamp(column, (k_last - 1) * self.pitch_rad, start_us, step_us)
-            else:
-                previous = self.last_edge_us[i]
-            self.period_us[i] = stamp - previous
-            self.last_edge_us[i] = stamp
+            rows = len(column)
+            # The newest mark, then (two or more edges this period) the one before it.
+            stamps = []
+            for k in (k_last, k_last - 1) if new >= 2 else (k_last,):
+                mark = k * pitch
+                j = bisect_left(column, mark)
+                j = 1 if j >= rows or j < 1 else j
+                lo = column[j - 1]
+                frac = (mark - lo) / (column[j] - lo + 1e-300)
+                stamps.append(float(floor(start_us + (j - 1 + frac) * step_us)))
+            previous = stamps[1] if new >= 2 else last_edge[i]
+            period[i] = stamps[0] - previous
+            last_edge[i] = stamps[0]
 
     def read(self, now_s: float) -> tuple[list[float], list[float]]:
         """Speed (rad/s) as the firmware computes it at ``now_s``, and its age (s), per motor.
@@ -91,16 +104,3 @@ class Encoder:
             else:
                 ages.append(0.0)
         return speeds, ages
-
-
-def _stamp(column: list[float], mark_rad: float, start_us: float, step_us: float) -> float:
-    """Timer stamp (whole µs) of the first crossing of ``mark_rad`` on one motor's θ column.
-
-    The column rises through the mark once (forward rotation), so a bisection finds the first
-    row at or past it; the edge lies between that row and the one before (row 1 at least).
-    """
-    j = bisect_left(column, mark_rad)
-    j = 1 if j >= len(column) or j < 1 else j
-    lo = column[j - 1]
-    frac = (mark_rad - lo) / (column[j] - lo + 1e-300)
-    return float(math.floor(start_us + (j - 1 + frac) * step_us))
