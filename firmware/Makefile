@@ -3,7 +3,8 @@
 #   make test    host tests, fixed point and float builds of the controller, and the same
 #                tests on the emulated Cortex-M3 (target-test; skipped without QEMU)
 #   make all     both ARM images, then their flash/RAM use
-#   make qemu    the QEMU image only (tactile_hil/firmware_runner.py calls this)
+#   make qemu    the mps2-an385 image only (tactile_hil/firmware_runner.py calls this)
+#   make lm3s6965  the same simulated board on lm3s6965evb (PL011 UARTs)
 #   make bench   cost of one 16-motor control update under QEMU -icount (README "Timing budget")
 #   make bench-images  the two benchmark images only (tactile_hil/firmware_runner.py runs them)
 
@@ -24,8 +25,8 @@ APP_SRC := app/cobs.c app/crc16.c app/protocol.c app/rhythm.c app/supervisor.c \
 HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests/test_rhythm.c \
                  tests/test_supervisor.c tests/test_tcu.c tests/test_control.c sim/sim_plant.c
 
-.PHONY: all test target-test qemu stm32f103 bench bench-images size clean
-all: qemu stm32f103 size
+.PHONY: all test target-test qemu lm3s6965 stm32f103 bench bench-images size clean
+all: qemu lm3s6965 stm32f103 size
 
 # --- generated headers -------------------------------------------------------------------
 $(GEN)/tcu_frames_vectors.h: $(VECTORS) tools/frames_to_c.py
@@ -70,12 +71,17 @@ COMMON_SRC := boards/common/startup.c boards/common/ring.c
 ARM_DEPS := $(APP_SRC) app/app_main.c $(COMMON_SRC) $(wildcard app/*.h hal/*.h sim/*.h \
             boards/common/*.h boards/common/*.ld) $(GEN)/tactor_params.h
 
+# The simulated board on two QEMU machines: mps2-an385 (the PIL target) and lm3s6965evb.
 QEMU_SRC := $(APP_SRC) app/app_main.c $(COMMON_SRC) boards/qemu/board.c boards/qemu/semihost.c \
             sim/sim_plant.c
-$(B)/qemu/tcu.elf: $(QEMU_SRC) $(ARM_DEPS) $(wildcard boards/qemu/*)
+$(B)/qemu/tcu.elf: $(QEMU_SRC) boards/qemu/mps2_an385.c $(ARM_DEPS) $(wildcard boards/qemu/*.h)
 	@mkdir -p $(@D)
 	$(ARM_CC) $(ARM_FLAGS) -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld \
-	    -Wl,-Map=$(@:.elf=.map) -o $@ $(QEMU_SRC) -lm
+	    -Wl,-Map=$(@:.elf=.map) -o $@ $(QEMU_SRC) boards/qemu/mps2_an385.c -lm
+$(B)/lm3s6965/tcu.elf: $(QEMU_SRC) boards/qemu/lm3s6965.c $(ARM_DEPS) $(wildcard boards/qemu/*.h)
+	@mkdir -p $(@D)
+	$(ARM_CC) $(ARM_FLAGS) -Iboards/qemu $(ARM_LDFLAGS) -Tboards/qemu/memory.ld \
+	    -Wl,-Map=$(@:.elf=.map) -o $@ $(QEMU_SRC) boards/qemu/lm3s6965.c -lm
 
 STM32_SRC := $(APP_SRC) app/app_main.c $(COMMON_SRC) boards/stm32f103/board.c \
              boards/stm32f103/clock.c boards/stm32f103/motors.c boards/stm32f103/uart.c
@@ -116,9 +122,10 @@ target-test: $(B)/qemu/target_test.elf
 	else echo "== target-test skipped: qemu-system-arm is not installed"; fi
 
 qemu: $(B)/qemu/tcu.elf
+lm3s6965: $(B)/lm3s6965/tcu.elf
 stm32f103: $(B)/stm32f103/tcu.elf
 
-size: $(B)/qemu/tcu.elf $(B)/stm32f103/tcu.elf
+size: $(B)/qemu/tcu.elf $(B)/lm3s6965/tcu.elf $(B)/stm32f103/tcu.elf
 	@$(CROSS)size $^
 
 QEMU_BENCH = timeout 60 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial null \

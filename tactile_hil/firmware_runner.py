@@ -22,25 +22,28 @@ from pathlib import Path
 from tactile_hil.errors import TransportUnavailable
 
 FIRMWARE_DIR = Path(__file__).resolve().parents[1] / "firmware"
-MACHINE = "mps2-an385"
+MACHINE = "mps2-an385"  # the PIL target; firmware/README.md says why
+# QEMU machine -> the make target and build directory of its image of the simulated board.
+IMAGES = {"mps2-an385": "qemu", "lm3s6965evb": "lm3s6965"}
 BUILD_TIMEOUT_S = 120.0  # a clean build takes about 1 s; this only bounds a stuck make
 START_TIMEOUT_S = 10.0  # QEMU listens within about 0.1 s
 STOP_TIMEOUT_S = 5.0
 _BIND_ATTEMPTS = 3  # the free port found below can be taken before QEMU binds it
 
 
-def default_elf() -> Path:
-    """Path of the QEMU firmware image that ``make -C firmware qemu`` writes."""
-    return FIRMWARE_DIR / "build" / "qemu" / "tcu.elf"
+def default_elf(machine: str = MACHINE) -> Path:
+    """Path of the firmware image for ``machine`` that ``build_firmware`` writes."""
+    return FIRMWARE_DIR / "build" / IMAGES[machine] / "tcu.elf"
 
 
-def build_firmware() -> Path:
-    """Build (or bring up to date) the QEMU image and return its path.
+def build_firmware(machine: str = MACHINE) -> Path:
+    """Build (or bring up to date) the image for ``machine`` and return its path.
 
-    Raises TransportUnavailable if make or the ARM toolchain is missing or the build fails.
+    Raises TransportUnavailable if make or the ARM toolchain is missing or the build fails,
+    KeyError for a machine not in IMAGES.
     """
-    _make("qemu")
-    return default_elf()
+    _make(IMAGES[machine])
+    return default_elf(machine)
 
 
 def _make(target: str) -> None:
@@ -101,7 +104,9 @@ def firmware_bench(cpi: float = 1.3) -> dict[str, float]:
     return figures
 
 
-def firmware_qemu_command(elf: Path, tcp_port: int, *extra: str) -> list[str]:
+def firmware_qemu_command(
+    elf: Path, tcp_port: int, *extra: str, machine: str = MACHINE
+) -> list[str]:
     """The QEMU command line for ``elf`` with UART0 served on 127.0.0.1:``tcp_port``.
 
     ``wait=off``: the firmware boots at once and telemetry sent while no host is connected is
@@ -111,7 +116,7 @@ def firmware_qemu_command(elf: Path, tcp_port: int, *extra: str) -> list[str]:
     return [
         "qemu-system-arm",
         "-M",
-        MACHINE,
+        machine,
         "-nographic",
         "-monitor",
         "none",
@@ -148,17 +153,19 @@ def _wait_listening(proc: subprocess.Popen[bytes], port: int, timeout_s: float) 
     return False
 
 
-def start_qemu_tcu(elf: Path | None = None, *extra: str) -> tuple[subprocess.Popen[bytes], str]:
+def start_qemu_tcu(
+    elf: Path | None = None, *extra: str, machine: str = MACHINE
+) -> tuple[subprocess.Popen[bytes], str]:
     """Start the firmware under QEMU; returns the process and the link URL.
 
-    ``elf`` None builds the default image first. ``extra`` is appended to the QEMU command
-    (e.g. ``-serial``, ``null`` for UART1). Always pair with :func:`stop_qemu_tcu`.
+    ``elf`` None builds the image for ``machine`` first. ``extra`` is appended to the QEMU
+    command (e.g. ``-serial``, ``tcp:...`` for UART1). Always pair with :func:`stop_qemu_tcu`.
     Raises TransportUnavailable if qemu-system-arm is missing, the build fails, or QEMU does
     not listen within START_TIMEOUT_S.
     """
     if shutil.which("qemu-system-arm") is None:
         raise TransportUnavailable("qemu-system-arm is not installed (Debian: qemu-system-arm)")
-    image = build_firmware() if elf is None else elf
+    image = build_firmware(machine) if elf is None else elf
     if not image.is_file():
         raise TransportUnavailable(f"no firmware image at {image}")
     error = ""
@@ -167,7 +174,7 @@ def start_qemu_tcu(elf: Path | None = None, *extra: str) -> tuple[subprocess.Pop
         # stderr to a file, not a pipe: nobody reads a pipe while QEMU runs for hours.
         with tempfile.TemporaryFile() as log:
             proc = subprocess.Popen(
-                firmware_qemu_command(image, port, *extra),
+                firmware_qemu_command(image, port, *extra, machine=machine),
                 stdin=subprocess.DEVNULL,
                 stdout=subprocess.DEVNULL,
                 stderr=log,

@@ -51,9 +51,13 @@ def elf() -> Path:
     return build_firmware()
 
 
-@pytest.fixture
-def qemu(elf: Path) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
-    proc, url = start_qemu_tcu(elf)
+# The PIL target and the second machine, whose PL011 UARTs have FIFOs and no backpressure.
+MACHINES = ["mps2-an385", "lm3s6965evb"]
+
+
+@pytest.fixture(params=MACHINES)
+def qemu(request: pytest.FixtureRequest) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
+    proc, url = start_qemu_tcu(build_firmware(request.param), machine=request.param)
     try:
         yield proc, url
     finally:
@@ -171,9 +175,11 @@ async def test_watchdog_in_device_time(qemu: tuple[object, str]) -> None:
     trip = next(i for i, m in enumerate(t) if m.state & p.STATE_TRIPPED)
     last_rx = next(i for i in range(trip, 0, -1) if t[i].rx_frames != t[i - 1].rx_frames)
     # The last host frame arrived after TELEM last_rx-1 and by TELEM last_rx; the trip
-    # happened after TELEM trip-1 and by TELEM trip.
+    # happened after TELEM trip-1 and by TELEM trip. So the silence D before the trip lies in
+    # (t[trip-1] - by, t[trip] - after): 250 ms must be inside that window, which is two
+    # telemetry periods wide (the exact 250 ms is tests/test_supervisor.c's and test_tcu.c's).
     after_ms, by_ms = t[last_rx - 1].device_ms, t[last_rx].device_ms
-    assert t[trip].device_ms - after_ms <= 250 + TELEM_MS  # off within 250 ms, every time
+    assert t[trip].device_ms - after_ms <= 250 + 2 * TELEM_MS  # off within 250 ms
     assert t[trip - 1].device_ms - by_ms < 250  # and not earlier than the watchdog
     assert all(d == 0 for d in t[trip].drive_20mv) and t[trip].trip_count == 1
     assert not t[trip].state & p.STATE_ARMED
@@ -301,11 +307,11 @@ async def test_step_response_matches_the_python_fake(
     mean = fw[steady, 0].mean() - ref_at[steady].mean()
     # Measured: rms 0.4-1.0 rad/s, peak within 1.3, steady mean within 0.15 rad/s, for all
     # four controllers (the firmware's plant integrates 2 substeps per ms where the Python's
-    # does 20). Tolerances, of the 700 rad/s target, leave room for a control update skipped
-    # when QEMU wakes the vCPU late on a loaded host: rms 1.5 %, peak 2 %, steady mean 0.5 %,
-    # steady ripple 5 %.
-    assert rms <= 0.015 * target
-    assert abs(peak) <= 0.02 * target
+    # does 20). Once in about 30 runs eq 10 showed 11 rad/s rms: a control update skipped when
+    # QEMU woke the vCPU late. Tolerances, of the 700 rad/s target, leave room for that:
+    # rms 3 %, peak 3 %, steady mean 0.5 %, steady ripple 5 %.
+    assert rms <= 0.03 * target
+    assert abs(peak) <= 0.03 * target
     assert abs(mean) <= 0.005 * target
     assert fw[steady, 0].max() - fw[steady, 0].min() <= 0.05 * target
 
