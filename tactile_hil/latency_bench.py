@@ -22,6 +22,10 @@ How:
   Per step: pipeline = submit − publish, command wait = write − submit, link = arrival −
   write, device = motor on − arrival, spin-up = 90 % − motor on.
 
+The emulated device runs on a 1 ms grid floored to the wall clock, so a command counts as
+applied from the start of the millisecond it arrived in (the device stage reads −0.5 ms);
+a real TCU applies it at its next 1 kHz tick, 0.5 ms later on average.
+
 A pty has no baud rate: the ``*_115200`` figures add the CMD_ALL's time on a 115200 8N1
 wire (10 bits a byte) to every sample, which is what a real UART adds (at these command
 rates the line never queues). The XBee figures go through the fake TCU's emulated pair
@@ -434,7 +438,9 @@ def bench_figures(count: int = 40) -> dict[str, object]:
         "tactors 6 and 1); fake TCU parts in a child process on a pty with a probe on the "
         "16-motor bank; CLOCK_MONOTONIC stamps from the state's publish to the newly lit "
         "motor's true speed reaching 90% of its target (2*pi*112 Hz, from rest); the "
-        "_115200 figures add the CMD_ALL's 115200 8N1 wire time a pty does not have"
+        "_115200 figures add the CMD_ALL's 115200 8N1 wire time a pty does not have; "
+        "device time is whole ms floored, so the device stage reads about -0.5 ms where a "
+        "real TCU's next-tick wait adds +0.5 ms"
     )
     return out
 
