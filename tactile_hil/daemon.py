@@ -158,7 +158,10 @@ class Daemon:
     async def _logic_side(self, link: TcuLink) -> None:
         loop = asyncio.get_running_loop()
         seen = 0
-        while True:
+        # Not `while True`: Python 3.11's asyncio.wait_for (inside wait_newer) swallows a
+        # cancel that lands as a new state arrives, and at a high --speed one nearly
+        # always does; the TaskGroup then waited for this loop forever on stop.
+        while not self._stop.is_set():
             await self.states.wait_newer(seen, LOGIC_IDLE_S)
             seen = self.states.version
             state = self.states.value
@@ -219,7 +222,7 @@ class Daemon:
 
         drawn = 0
         seen = 0
-        while True:
+        while not self._stop.is_set():  # as in _logic_side: a cancel may be swallowed
             await asyncio.sleep(LIVE_PERIOD_S)
             if not await self.ticks.wait_newer(seen, LIVE_PERIOD_S):
                 continue
