@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import structlog
 
 from tactile_hil.errors import TransportUnavailable
-from tactile_hil.model import TactileFrame, Telemetry
+from tactile_hil.model import TactileFrame, TactorCommand, Telemetry
 from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu import supervision as sv
 from tactile_hil.tcu.supervision import LinkState
@@ -25,6 +25,11 @@ from tactile_hil.tcu.xbee_port import XBeeConnector
 
 log = structlog.get_logger(__name__)
 
+# Least time between two ticks when a changed frame is sent early: 72-byte CMD_ALL frames
+# every 10 ms use 63 % of a 115200-baud line; an XBee S1 carries about 100 frames/s and its
+# telemetry shares the channel (shared/reference/tcu-link.md §2.3), so 20 ms there.
+SERIAL_CHANGE_GAP_S = 0.010
+XBEE_CHANGE_GAP_S = 0.020
 XBEE_PREFIX = "xbee:"  # "xbee:<pyserial url>": a local XBee module in API mode (AP=2)
 
 ARM_RETRY_S = 0.1  # a lost ARM is resent after this, once newer telemetry has arrived
@@ -80,15 +85,20 @@ class TcuLink:
         params: p.Params | None = None,
         connector: Connector | None = None,
         on_telemetry: Callable[[Telemetry], None] | None = None,
+        change_gap_s: float | None = None,
     ) -> None:
         self.url = url
         self._period_s = 1.0 / command_rate_hz
         self._stale_after_s = stale_after_s
         self._frame_max_age_s = frame_max_age_s
         self._backoff = (backoff_min_s, backoff_max_s)
-        if connector is None and url.startswith(XBEE_PREFIX):
+        xbee = connector is None and url.startswith(XBEE_PREFIX)
+        if xbee:
             connector = XBeeConnector(url[len(XBEE_PREFIX) :], baudrate)
             reopen_after_s = None
+        if change_gap_s is None:
+            change_gap_s = XBEE_CHANGE_GAP_S if xbee else SERIAL_CHANGE_GAP_S
+        self._change_gap_s = change_gap_s
         self.connector = connector or serial_connector(url, baudrate)
         self._on_telemetry = on_telemetry
         self._reopen_after_s = reopen_after_s
@@ -99,6 +109,8 @@ class TcuLink:
         self._stats = LinkStats()
         self._frame: TactileFrame | None = None
         self._frame_s: float | None = None
+        self._sent_tactors: tuple[TactorCommand, ...] | None = None  # of the last CMD_ALL
+        self._frame_changed = False
         self._port: Port | None = None
         self._opened_s = 0.0
         self._telem: p.Telem | None = None
@@ -138,9 +150,18 @@ class TcuLink:
     # --- what the daemon calls -------------------------------------------------------
 
     def submit(self, frame: TactileFrame) -> None:
-        """Make ``frame`` the one to send; replaces any frame not yet sent."""
+        """Make ``frame`` the one to send; replaces any frame not yet sent.
+
+        A frame whose commands differ from the last one sent goes out at once (at most
+        every ``change_gap_s``), not at the next command period: the period alone would
+        add up to 20 ms between the sim and the skin at 50 Hz.
+        """
         self._frame = frame
         self._frame_s = asyncio.get_running_loop().time()
+        if frame.tactors != self._sent_tactors:
+            self._frame_changed = True
+            if self._wake is not None:
+                self._wake.set()
 
     def set_armed(self, armed: bool) -> None:
         """Ask for the device armed (re-armed after trips) or disarmed."""
@@ -240,8 +261,12 @@ class TcuLink:
                 return
             # Fixed rate without bursts: a late period is skipped, not made up.
             next_s = max(next_s + self._period_s, now)
+            wake.clear()  # port loss and close() are checked above, not through the event
             with contextlib.suppress(TimeoutError):
                 await asyncio.wait_for(wake.wait(), next_s - loop.time())
+            if self._frame_changed and not port.lost.done() and not self._closing.is_set():
+                await asyncio.sleep(max(0.0, now + self._change_gap_s - loop.time()))
+                next_s = loop.time()  # the changed frame goes now; the period restarts
         log.warning("tcu_port_lost", error=str(port.lost.result()))
 
     async def _drain(self, port: Port) -> None:
@@ -260,6 +285,7 @@ class TcuLink:
             await asyncio.sleep(0.005)
 
     def _tick(self, port: Port, now_s: float) -> None:
+        self._frame_changed = False  # this tick deals with the newest frame, sent or not
         if port.pending_bytes() > MAX_PENDING_BYTES:
             self._bump(skipped_periods=1)
             return
@@ -289,6 +315,7 @@ class TcuLink:
         if choice is sv.Send.COMMAND:
             assert self._frame is not None
             seq = self._send(port, p.command_message(self._frame, 0), "commands_sent")
+            self._sent_tactors = self._frame.tactors
             self._cmd_sent_s[seq] = now_s
             self._stats = dataclasses.replace(self._stats, last_cmd_seq=seq)
         elif choice is sv.Send.HEARTBEAT:
