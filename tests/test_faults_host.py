@@ -12,6 +12,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+import pytest
 from faultlib import (
     WATCHDOG_MS,
     Event,
@@ -25,12 +26,15 @@ from faultlib import (
     wait_until,
 )
 
+from tactile_hil.service.control import control_request_sync
 from tactile_hil.service.runtime import RuntimePaths, read_pid
 
 # docs/protocol.md §4: "display lost" starts after 100 ms of silence (the fake's default).
 LOST_WARN_MS = 100
 # The recorder flushes every 0.5 s; a kill -9 may lose what came after the last flush.
 MAX_LOSS_S = 1.0
+# A stop turns the motors off, closes the recording and exits well within this.
+STOP_BOUND_S = 5.0
 
 
 def _check_trip(events: list[Event], silent_from_ms: int) -> Event:
@@ -123,3 +127,22 @@ def test_daemon_killed_keeps_its_recording_and_the_next_start_cleans_up(
         assert cli("stop").returncode == 0
     record_property("killed_recording_loss_s", round(lost_s, 3))
     record_property("killed_trip_since_last_frame_ms", trip["since_last_frame_ms"])
+
+
+@pytest.mark.parametrize("how", ["control", "sigterm"])
+def test_stop_at_a_high_speed_up_ends_the_daemon(tmp_path: Path, how: str) -> None:
+    # At --speed 60 a new state arrives every 0.3 ms, so a stop nearly always lands on
+    # one: Python 3.11's wait_for used to swallow that cancel and the daemon never exited.
+    with rig(tmp_path) as r:
+        tcu = r.tcu("tcu")
+        daemon = r.daemon(tcu.url, "--speed", "60")
+        wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
+        time.sleep(0.5)
+        if how == "control":
+            control_request_sync(RuntimePaths.resolve().control_socket, "stop")
+        else:
+            daemon.proc.send_signal(signal.SIGTERM)
+        assert daemon.proc.wait(STOP_BOUND_S) == 0
+    events = tcu.events()
+    assert all(f == 0 for f in kinds(events, "cmd")[-1]["freq_hz"])
+    assert kinds(events, "disarmed")

@@ -1,0 +1,252 @@
+"""Soak benchmark: the daemon flies two simulated hours while its memory and files are watched.
+
+Real processes, as in production: ``tactile-hil run`` (JSBSim, the pipeline, the recorder,
+the control socket) against the fake TCU process on a pty, with the long varied scenario
+``config/scenarios/long/soak.yaml`` at a high speed-up. Every ``period_s`` of wall time
+the daemon's resident memory (VmRSS) and open file descriptors are read from /proc, and
+its sim time from its control socket. A leak shows as growth after the warm-up: the first
+cycle of the scenario, when caches, the recorder's buffers and the allocator settle.
+
+Linux only (/proc). Run it with ``python -m tactile_hil.soak`` (prints JSON) or through
+:func:`bench_figures` (``tactile-hil bench``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from tactile_hil.errors import TransportUnavailable
+from tactile_hil.service.control import ControlError, control_request_sync
+from tactile_hil.service.runtime import RuntimePaths
+
+SOAK_SCENARIO = "long/soak"
+# JSBSim flies the c172p with the scripted pilot at ~60x real time on one core of the
+# CI machine (tactile_hil.sim.bench); the daemon keeps that pace, so two hours take ~2 min.
+SOAK_SPEED = 60.0
+WARMUP_SIM_S = 600.0  # the scenario's first 10-minute cycle
+START_TIMEOUT_S = 60.0
+STOP_TIMEOUT_S = 20.0  # from the end of the flight (or the stop request) to the exit
+
+METHOD = """The daemon (tactile-hil run, real process) flies config/scenarios/long/soak.yaml
+(2 h of 10-minute cycles: climbs, descents, turns, the gamma and bank limits, speed
+changes) on the c172p at --speed 60, against the fake TCU process on a pty, recording to a
+temporary folder. Once a second of wall time: VmRSS from /proc/PID/status, the number of
+entries in /proc/PID/fd, then sim time from the control socket (fds first, so the status
+connection is never counted). Growth = last sample while flying minus the first sample at
+or after 600 s simulated (the first cycle is the warm-up). The RSS slope is a least-squares
+fit over the samples after the warm-up."""
+
+
+@dataclass(frozen=True, slots=True)
+class Sample:
+    wall_s: float  # since the daemon started
+    sim_s: float
+    rss_kb: int
+    fds: int
+
+
+def rss_kb(pid: int) -> int:
+    """Resident set size of ``pid`` in KiB (VmRSS). Raises OSError if it has gone."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    raise OSError(f"no VmRSS for pid {pid}")
+
+
+def fd_count(pid: int) -> int:
+    """Open file descriptors of ``pid``. Raises OSError if it has gone."""
+    return len(os.listdir(f"/proc/{pid}/fd"))
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU time of ``pid`` so far, s. Raises OSError if it has gone."""
+    # Fields after the command name, which may contain spaces: utime, stime are 14 and 15.
+    fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _slope_per_h(samples: list[Sample], value: str) -> float:
+    """Least-squares slope of ``value`` against sim hours (0 for fewer than two samples)."""
+    if len(samples) < 2:
+        return 0.0
+    xs = [s.sim_s / 3600.0 for s in samples]
+    ys = [float(getattr(s, value)) for s in samples]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    sxx = sum((x - mx) ** 2 for x in xs)
+    if sxx == 0.0:
+        return 0.0
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx
+
+
+def _start_fake_tcu(log: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], str]:
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tactile_hil.fake_tcu", "--pty", "--log", str(log)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    assert proc.stdout is not None
+    line = proc.stdout.readline().strip()
+    if not line.startswith("PTY "):
+        _end(proc)
+        raise TransportUnavailable(f"fake TCU did not start: {line!r}")
+    return proc, line.removeprefix("PTY ")
+
+
+def _end(proc: subprocess.Popen[str], timeout_s: float = 20.0) -> None:
+    if proc.poll() is None:
+        proc.terminate()
+        try:
+            proc.wait(timeout_s)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def _status(paths: RuntimePaths) -> dict[str, Any] | None:
+    try:
+        return control_request_sync(paths.control_socket, "status", timeout_s=5.0)
+    except (TransportUnavailable, ControlError):
+        return None
+
+
+def run_soak(
+    *,
+    scenario: str = SOAK_SCENARIO,
+    speed: float = SOAK_SPEED,
+    warmup_sim_s: float = WARMUP_SIM_S,
+    stop_at_sim_s: float | None = None,
+    period_s: float = 1.0,
+) -> dict[str, Any]:
+    """Fly ``scenario`` at ``speed`` to its end (or ``stop_at_sim_s``) and sample the daemon.
+
+    Returns the figures of :func:`bench_figures` plus ``samples`` (list of Sample).
+    Raises TransportUnavailable if the fake TCU or the daemon does not come up, and
+    RuntimeError if the daemon exits with an error.
+    """
+    with tempfile.TemporaryDirectory(prefix="tactile-hil-soak-") as tmp_name:
+        tmp = Path(tmp_name)
+        # A private runtime folder: never meet (or stop) a developer's daemon.
+        env = dict(os.environ, TACTILE_HIL_RUNTIME_DIR=str(tmp / "run"))
+        env["XDG_STATE_HOME"] = str(tmp / "state")
+        paths = RuntimePaths.resolve(env)
+        tcu_log = tmp / "tcu.jsonl"
+        tcu, pty = _start_fake_tcu(tcu_log, env)
+        try:
+            argv = ["run", "--live", "off", "--tcu", pty, "--scenario", scenario]
+            argv += ["--speed", str(speed), "--record-dir", str(tmp / "runs")]
+            daemon = subprocess.Popen(
+                [sys.executable, "-m", "tactile_hil.cli", *argv],
+                stdout=subprocess.PIPE,
+                stderr=subprocess.DEVNULL,
+                text=True,
+                env=env,
+            )
+            try:
+                samples, last = _sample(daemon, paths, period_s, stop_at_sim_s)
+                out, _ = daemon.communicate(timeout=STOP_TIMEOUT_S)
+            finally:
+                _end(daemon)
+        finally:
+            _end(tcu)
+        if daemon.returncode != 0:
+            raise RuntimeError(f"daemon exited {daemon.returncode}: {out[-2000:]}")
+        trips = sum(1 for line in tcu_log.read_text().splitlines() if '"tripped"' in line)
+        recording_mb = sum(p.stat().st_size for p in (tmp / "runs").glob("*")) / 2**20
+    return _figures(samples, last, warmup_sim_s, trips, recording_mb, out)
+
+
+def _sample(
+    daemon: subprocess.Popen[str], paths: RuntimePaths, period_s: float, stop_at: float | None
+) -> tuple[list[Sample], dict[str, Any]]:
+    """Sample until the daemon exits (or is stopped at ``stop_at``); the last status too."""
+    started = time.monotonic()
+    deadline = started + START_TIMEOUT_S
+    last: dict[str, Any] | None = None
+    samples: list[Sample] = []
+    stop_sent = False
+    while daemon.poll() is None:
+        try:
+            fds, rss, cpu = fd_count(daemon.pid), rss_kb(daemon.pid), cpu_s(daemon.pid)
+        except OSError:
+            break  # it exited between poll() and the read
+        status = _status(paths)
+        if status is None:
+            if last is None and time.monotonic() > deadline:
+                raise TransportUnavailable("the daemon's control socket never answered")
+            time.sleep(0.05)
+            continue
+        sim_s = status["sim"]["t_s"] or 0.0
+        samples.append(Sample(time.monotonic() - started, sim_s, rss, fds))
+        last = {**status, "cpu_s": cpu, "wall_s": time.monotonic() - started}
+        if stop_at is not None and sim_s >= stop_at and not stop_sent:
+            with contextlib.suppress(TransportUnavailable, ControlError):
+                control_request_sync(paths.control_socket, "stop")
+            stop_sent = True
+        time.sleep(period_s)
+    if last is None:
+        raise TransportUnavailable("the daemon exited before its control socket answered")
+    return samples, last
+
+
+def _figures(
+    samples: list[Sample],
+    last: dict[str, Any],
+    warmup_sim_s: float,
+    trips: int,
+    recording_mb: float,
+    summary: str,
+) -> dict[str, Any]:
+    after = [s for s in samples if s.sim_s >= warmup_sim_s] or samples[-1:]
+    warm, end = after[0], after[-1]
+    link, rec = last["link"]["stats"], last["recording"]["stats"]
+    wall_s = float(last["wall_s"])
+    return {
+        "soak_sim_hours": round(end.sim_s / 3600.0, 3),
+        "soak_wall_s": round(wall_s, 1),
+        "soak_rate_x": round(end.sim_s / wall_s, 1) if wall_s > 0 else 0.0,
+        "soak_rss_mb_warm": round(warm.rss_kb / 1024.0, 1),
+        "soak_rss_mb_end": round(end.rss_kb / 1024.0, 1),
+        "soak_rss_mb_max": round(max(s.rss_kb for s in samples) / 1024.0, 1),
+        "soak_rss_growth_mb": round((end.rss_kb - warm.rss_kb) / 1024.0, 2),
+        "soak_rss_slope_mb_per_h": round(_slope_per_h(after, "rss_kb") / 1024.0, 2),
+        "soak_fds_warm": warm.fds,
+        "soak_fds_end": end.fds,
+        "soak_fd_growth": end.fds - warm.fds,
+        "soak_fds_max": max(s.fds for s in samples),
+        "soak_cpu_core_fraction": round(float(last["cpu_s"]) / wall_s, 2) if wall_s else 0.0,
+        "soak_ticks": last["logic"]["ticks"],
+        "soak_frames_sent": link["frames_sent"],
+        "soak_frames_acked": link["frames_acked"],
+        "soak_link_stale_events": link["stale_events"],
+        "soak_tcu_trips": trips,
+        "soak_recorder_rows": rec["rows_written"],
+        "soak_recorder_dropped": rec["rows_dropped"],
+        "soak_recorder_errors": rec["errors"],
+        "soak_recording_mb": round(recording_mb, 1),
+        "soak_samples": len(samples),
+        "soak_summary": " / ".join(x for x in summary.splitlines() if x.strip()),
+        "samples": samples,
+    }
+
+
+def bench_figures() -> dict[str, object]:
+    """Two simulated hours at --speed 60 (about 2 minutes of wall time on 2 cores)."""
+    figures: dict[str, object] = dict(run_soak())
+    figures.pop("samples")
+    figures["method"] = METHOD
+    return figures
+
+
+if __name__ == "__main__":
+    json.dump(bench_figures(), sys.stdout, indent=2)
+    sys.stdout.write("\n")

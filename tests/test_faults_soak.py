@@ -1,0 +1,21 @@
+"""A short soak: two simulated minutes at --speed 60, daemon and fake TCU as processes.
+
+The full two hours are a benchmark (tactile_hil.soak.bench_figures, ``tactile-hil bench``);
+here only what must hold exactly: no file descriptor opened per tick, per flush or per
+status request stays open, and a stop at a high speed-up ends the daemon (exit 0).
+"""
+
+from __future__ import annotations
+
+from tactile_hil.soak import run_soak
+
+
+def test_two_minutes_at_speed_60_keep_the_fds_flat() -> None:
+    figures = run_soak(stop_at_sim_s=120.0, warmup_sim_s=30.0, period_s=0.2)
+    assert figures["soak_sim_hours"] * 3600.0 >= 120.0
+    assert figures["soak_samples"] >= 5
+    after_warmup = [s.fds for s in figures["samples"] if s.sim_s >= 30.0]
+    assert len(set(after_warmup)) == 1, after_warmup
+    assert figures["soak_fd_growth"] == 0
+    assert figures["soak_ticks"] > 1000 and figures["soak_frames_acked"] > 50
+    assert figures["soak_recorder_errors"] == 0 and figures["soak_recorder_dropped"] == 0
