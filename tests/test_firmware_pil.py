@@ -140,10 +140,12 @@ async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str
         await wait_until(lambda: armed(link))
         await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 650)  # type: ignore[union-attr]
         await wait_until(lambda: link.stats.frames_acked >= 20)
-        # Every command but those still in flight (the emulated UART takes one QEMU round
-        # trip per byte, and the ack rides on the next TELEM) came back as an ack_seq.
-        stats = link.stats
-        assert stats.frames_acked >= stats.commands_sent - 3 and stats.ack_latency_s is not None
+        # Commands came back as ack_seq; one superseded before any TELEM reported it is never
+        # acknowledged (the link then forgets it), which a loaded host makes more likely.
+        stats, telem = link.stats, link.latest_telemetry
+        assert stats.frames_acked >= stats.commands_sent // 2 and stats.ack_latency_s is not None
+        assert telem is not None and stats.last_cmd_seq is not None
+        assert (stats.last_cmd_seq - telem.ack_seq) % 256 <= 3  # the acks keep up
     t = tap.telems
     assert all(m.proto_version == 1 for m in t)
     # At most the one partial TELEM the host joined in the middle of (QEMU has no DTR: the

@@ -11,6 +11,7 @@
 #include <stdbool.h>
 
 #include "app_main.h"
+#include "board_config.h"
 #include "cortex_m3.h"
 #include "hal.h"
 #include "machine.h"
@@ -18,8 +19,10 @@
 #include "sim_plant.h"
 #include "tactor_params.h"
 
-ring_t machine_rx_ring[HAL_LINK_COUNT];
-ring_t machine_tx_ring[HAL_LINK_COUNT];
+static uint8_t rx_store[HAL_LINK_COUNT][BOARD_RX_RING_SIZE];
+static uint8_t tx_store[HAL_LINK_COUNT][BOARD_TX_RING_SIZE];
+ring_t machine_rx_ring[HAL_LINK_COUNT] = {RING_INIT(rx_store[0]), RING_INIT(rx_store[1])};
+ring_t machine_tx_ring[HAL_LINK_COUNT] = {RING_INIT(tx_store[0]), RING_INIT(tx_store[1])};
 static volatile uint32_t ticks_ms;
 static sim_plant_t plant;
 

@@ -1,10 +1,11 @@
 /*
- * The two protocol links, 115200 8N1, interrupt driven through 256-byte rings:
+ * The two protocol links, 115200 8N1, interrupt driven through byte rings (board_config.h):
  *   USART1 (PA9 TX, PA10 RX): the host, through a USB-UART bridge (CP2102 or FT232R class at
  *     3.3 V; the F103's own USB device is not used, so no USB stack is needed);
  *   USART3 (PB10 TX, PB11 RX): an XBee 802.15.4 module in transparent mode (AT), set to
  *     BD=7 (115200) to match.
  */
+#include "board_config.h"
 #include "hal.h"
 #include "ring.h"
 #include "stm32f103.h"
@@ -12,8 +13,10 @@
 #define BAUD 115200u
 
 static const uint32_t usart_base[HAL_LINK_COUNT] = {USART_BASE_1, USART_BASE_3};
-static ring_t rx_ring[HAL_LINK_COUNT];
-static ring_t tx_ring[HAL_LINK_COUNT];
+static uint8_t rx_store[HAL_LINK_COUNT][BOARD_RX_RING_SIZE];
+static uint8_t tx_store[HAL_LINK_COUNT][BOARD_TX_RING_SIZE];
+static ring_t rx_ring[HAL_LINK_COUNT] = {RING_INIT(rx_store[0]), RING_INIT(rx_store[1])};
+static ring_t tx_ring[HAL_LINK_COUNT] = {RING_INIT(tx_store[0]), RING_INIT(tx_store[1])};
 
 void uart_init(void)
 {
