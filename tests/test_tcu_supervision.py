@@ -81,3 +81,18 @@ def test_reopen_due() -> None:
     assert not sv.reopen_due(1.0, 0.0, 2.9, 2.0)
     assert sv.reopen_due(1.0, 0.0, 3.1, 2.0)
     assert not sv.reopen_due(1.0, 0.0, 100.0, None)
+
+
+def test_command_changed_ignores_small_frequency_drift() -> None:
+    from tactile_hil.model import OFF, TactorCommand
+    from tactile_hil.tcu.supervision import CHANGE_FREQ_HZ, command_changed
+
+    base = (TactorCommand(150.0, 50, 200),) + (OFF,) * 15
+    drift = (TactorCommand(150.0 + CHANGE_FREQ_HZ / 2, 50, 200),) + (OFF,) * 15
+    moved = (OFF, TactorCommand(150.0, 50, 200)) + (OFF,) * 14
+    alert = (TactorCommand(150.0, 150, 50),) + (OFF,) * 15
+    jump = (TactorCommand(150.0 + 2 * CHANGE_FREQ_HZ, 50, 200),) + (OFF,) * 15
+    assert command_changed(None, base)
+    assert not command_changed(base, base) and not command_changed(base, drift)
+    assert command_changed(base, moved) and command_changed(base, alert)
+    assert command_changed(base, jump)

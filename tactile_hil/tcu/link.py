@@ -152,13 +152,13 @@ class TcuLink:
     def submit(self, frame: TactileFrame) -> None:
         """Make ``frame`` the one to send; replaces any frame not yet sent.
 
-        A frame whose commands differ from the last one sent goes out at once (at most
-        every ``change_gap_s``), not at the next command period: the period alone would
-        add up to 20 ms between the sim and the skin at 50 Hz.
+        A frame that shows something else than the last one sent (supervision.
+        command_changed) goes out at once, at most every ``change_gap_s``, not at the next
+        command period: the period alone would add up to 20 ms between sim and skin.
         """
         self._frame = frame
         self._frame_s = asyncio.get_running_loop().time()
-        if frame.tactors != self._sent_tactors:
+        if sv.command_changed(self._sent_tactors, frame.tactors):
             self._frame_changed = True
             if self._wake is not None:
                 self._wake.set()

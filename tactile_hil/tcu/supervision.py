@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import enum
 
+from tactile_hil.model import TactorCommand
 from tactile_hil.tcu import protocol as p
 
 
@@ -99,3 +100,21 @@ def reopen_due(
         return False
     since = opened_s if last_telem_s is None else max(last_telem_s, opened_s)
     return now_s - since > reopen_after_s
+
+
+# A frequency change below this is not worth an early frame: the skin tells vibration
+# frequencies apart only some 20-30 % apart, and the next periodic frame carries it anyway.
+CHANGE_FREQ_HZ = 5.0
+
+
+def command_changed(sent: tuple[TactorCommand, ...] | None, new: tuple[TactorCommand, ...]) -> bool:
+    """Whether ``new`` shows something else than the last command ``sent``: another tactor
+    on or off, another rhythm, or a frequency moved by more than CHANGE_FREQ_HZ."""
+    if sent is None:
+        return True
+    for a, b in zip(sent, new, strict=True):
+        if a.active != b.active or a.on_ms != b.on_ms or a.off_ms != b.off_ms:
+            return True
+        if abs(a.frequency_hz - b.frequency_hz) > CHANGE_FREQ_HZ:
+            return True
+    return False
