@@ -27,6 +27,7 @@ GROUPS: dict[str, str] = {
     "record": "tactile_hil.record.bench",
     "system": "tactile_hil.system_bench",
     "latency": "tactile_hil.latency_bench",
+    "firmware": "tactile_hil.firmware_runner",
     "soak": "tactile_hil.soak",
 }
 

@@ -197,3 +197,14 @@ def stop_qemu_tcu(proc: subprocess.Popen[bytes]) -> int:
             proc.kill()
             proc.wait()
     return proc.returncode
+
+
+def bench_figures() -> dict[str, object]:
+    """``tactile-hil bench`` group ``firmware``: the 1 kHz 16-motor update's cost."""
+    figures: dict[str, object] = dict(firmware_bench())
+    figures["method"] = (
+        "instructions of one 16-motor control update counted by QEMU -icount shift=0 on the "
+        "fixed-point and soft-float benchmark images (make -C firmware bench-images); share of "
+        "a 72 MHz Cortex-M3's 1 ms budget at 1.3 cycles per instruction"
+    )
+    return figures

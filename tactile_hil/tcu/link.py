@@ -243,6 +243,11 @@ class TcuLink:
         state = LinkState.CONNECTING
         wake = self._wake = asyncio.Event()
         port.lost.add_done_callback(lambda _: wake.set())
+        # A device drops a frame whose seq equals the previous one it took (a radio retry,
+        # docs/protocol.md §3). It cannot tell a new host (a restarted daemon) from the old
+        # one, so the first frame after a connect may be taken for a repeat: let that be a
+        # heartbeat, never PARAMS or ARM.
+        self._send(port, p.Heartbeat(0), "heartbeats_sent")
         if self._closing.is_set():
             wake.set()
         while not port.lost.done():
