@@ -59,3 +59,15 @@ def test_model_is_frozen() -> None:
     s = RunSettings()
     with pytest.raises(ValueError):
         s.speed = 2.0  # type: ignore[misc]
+
+
+def test_annotated_example_lists_every_key_with_its_default() -> None:
+    import yaml
+
+    from tactile_hil.config.loader import CONFIG_ROOT
+
+    path = CONFIG_ROOT / "run.example.yaml"
+    data = yaml.safe_load(path.read_text())
+    assert set(data) == set(RunSettings.model_fields)
+    example = resolve_settings({}, path, environ={})
+    assert example == RunSettings()  # the example shows the defaults

@@ -1,0 +1,26 @@
+# Run settings for `tactile-hil run --config FILE` (and `start`, and the systemd units).
+# Every key, its unit and its default; all are optional. Precedence: command line >
+# environment (TACTILE_HIL_<KEY>, e.g. TACTILE_HIL_SPEED=4) > this file > defaults.
+# A typo or a bad value stops the program with the file, the key and the reason.
+
+source: jsbsim          # jsbsim | xplane | jsbsim+xplane (DESIGN.md §2)
+aircraft: c172p         # config/aircraft/NAME.yaml, or a path to such a file
+scenario: paper         # config/scenarios/NAME.yaml (JSBSim sources only)
+speed: 1.0              # simulated s per wall s, (0, 1000] (JSBSim sources only)
+
+xplane_host: 127.0.0.1  # X-Plane's address; "auto": find it by its BECN beacon
+xplane_port: 49000      # X-Plane's receive port, 1..65535
+xplane_version: auto    # auto | 11 | 12: which DATA/dataref map (config/xplane/)
+xplane_rate_hz: 50      # RREF subscription rate, Hz, 1..200 (X-Plane caps it at its fps)
+xplane_mode: rref       # rref: subscribe | data: read X-Plane's Data Output
+xplane_bind_port: 0     # data mode: the port X-Plane's Data Output is sent to (0: any)
+
+tcu: fake               # fake | fake-xbee | qemu | a pyserial URL | xbee:URL
+tick_rate_hz: 50.0      # logic ticks per simulated s, (0, 500] (JSBSim sources)
+command_rate_hz: 50.0   # CMD_ALL frames per wall s, (0, 150]; changes go out at once
+flc: paper              # config/flc/NAME.yaml
+layout: default         # config/layout/NAME.yaml
+tactor_model: set-a     # config/tactors/NAME.yaml
+sim_stale_s: 0.3        # s without a field's update before it is OLD: "no data" cue, (0, 5]
+record_dir: null        # folder for recordings; null: $XDG_STATE_HOME/tactile-hil/runs
+live: auto              # auto | on | off: the terminal live view (auto: on a terminal)
