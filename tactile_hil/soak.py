@@ -43,7 +43,10 @@ temporary folder. Once a second of wall time: VmRSS from /proc/PID/status, the n
 entries in /proc/PID/fd, then sim time from the control socket (fds first, so the status
 connection is never counted). Growth = last sample while flying minus the first sample at
 or after 600 s simulated (the first cycle is the warm-up). The RSS slope is a least-squares
-fit over the samples after the warm-up."""
+fit over the samples after the warm-up. The recorder's backlog (entries buffered for the
+next flush) is sampled with them: memory that a lagging flush holds is not a leak, so the
+floor growth (lowest RSS of the last quarter of the samples after the warm-up minus the
+lowest of the first quarter) is the figure a leak moves and a backlog does not."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,6 +55,7 @@ class Sample:
     sim_s: float
     rss_kb: int
     fds: int
+    buffered: int  # recorder entries waiting for a flush (a lagging disk shows here)
 
 
 def rss_kb(pid: int) -> int:
@@ -85,6 +89,16 @@ def _slope_per_h(samples: list[Sample], value: str) -> float:
     if sxx == 0.0:
         return 0.0
     return sum((x - mx) * (y - my) for x, y in zip(xs, ys, strict=True)) / sxx
+
+
+def _floor_growth_kb(samples: list[Sample]) -> int:
+    """Lowest RSS in the last quarter minus lowest in the first quarter of ``samples``.
+
+    The floors compare the process without what it holds for a moment (the recorder's
+    backlog when a flush lags, the allocator's high-water mark): a leak raises the floor.
+    """
+    quarter = max(1, len(samples) // 4)
+    return min(s.rss_kb for s in samples[-quarter:]) - min(s.rss_kb for s in samples[:quarter])
 
 
 def _start_fake_tcu(log: Path, env: dict[str, str]) -> tuple[subprocess.Popen[str], str]:
@@ -186,7 +200,8 @@ def _sample(
             time.sleep(0.05)
             continue
         sim_s = status["sim"]["t_s"] or 0.0
-        samples.append(Sample(time.monotonic() - started, sim_s, rss, fds))
+        buffered = status["recording"]["stats"]["buffered"]
+        samples.append(Sample(time.monotonic() - started, sim_s, rss, fds, buffered))
         last = {**status, "cpu_s": cpu, "wall_s": time.monotonic() - started}
         if stop_at is not None and sim_s >= stop_at and not stop_sent:
             with contextlib.suppress(TransportUnavailable, ControlError):
@@ -219,6 +234,7 @@ def _figures(
         "soak_rss_mb_max": round(max(s.rss_kb for s in samples) / 1024.0, 1),
         "soak_rss_growth_mb": round((end.rss_kb - warm.rss_kb) / 1024.0, 2),
         "soak_rss_slope_mb_per_h": round(_slope_per_h(after, "rss_kb") / 1024.0, 2),
+        "soak_rss_floor_growth_mb": round(_floor_growth_kb(after) / 1024.0, 2),
         "soak_fds_warm": warm.fds,
         "soak_fds_end": end.fds,
         "soak_fd_growth": end.fds - warm.fds,
@@ -232,6 +248,7 @@ def _figures(
         "soak_recorder_rows": rec["rows_written"],
         "soak_recorder_dropped": rec["rows_dropped"],
         "soak_recorder_errors": rec["errors"],
+        "soak_recorder_buffered_max": max(s.buffered for s in samples),
         "soak_recording_mb": round(recording_mb, 1),
         "soak_samples": len(samples),
         "soak_summary": " / ".join(x for x in summary.splitlines() if x.strip()),
