@@ -393,6 +393,14 @@ def test_read_only_directory_as_an_unprivileged_user(tmp_path: Path) -> None:
                 pytest.skip("running as root without setpriv to drop privileges")
             os.chown(work, 65534, 65534)
             prefix = [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"]
+            probe = subprocess.run(
+                [*prefix, PYTHON, "-c", "import tactile_hil.record.recorder"],
+                capture_output=True,
+                cwd="/",
+            )
+            if probe.returncode != 0:
+                # e.g. a checkout under a 0700 temporary folder (a fresh-clone check).
+                pytest.skip("this checkout and its venv are not readable by an unprivileged user")
         done = subprocess.run(
             [*prefix, PYTHON, "-c", UNPRIVILEGED_WRITER, str(work)],
             capture_output=True,
