@@ -1,8 +1,8 @@
 """The recording's disk fills up mid-flight: the display must not notice.
 
-The record folder is a 256 KiB tmpfs (about 20 s of recording at 50 Hz fits in none of
-it once the WAL is counted), mounted for the test; it needs root (CAP_SYS_ADMIN) and is
-skipped with the reason otherwise.
+The record folder is a 256 KiB tmpfs mounted for the test: the schema, the WAL and its
+index fill it within about a second of flight. Mounting needs root (CAP_SYS_ADMIN); the
+test is skipped with the reason otherwise.
 """
 
 from __future__ import annotations
@@ -23,11 +23,14 @@ TMPFS_SIZE = "256k"
 def tiny_disk(tmp_path: Path) -> Iterator[Path]:
     where = tmp_path / "full"
     where.mkdir()
-    mounted = subprocess.run(
-        ["mount", "-t", "tmpfs", "-o", f"size={TMPFS_SIZE}", "tmpfs", str(where)],
-        capture_output=True,
-        text=True,
-    )
+    try:
+        mounted = subprocess.run(
+            ["mount", "-t", "tmpfs", "-o", f"size={TMPFS_SIZE}", "tmpfs", str(where)],
+            capture_output=True,
+            text=True,
+        )
+    except FileNotFoundError:
+        pytest.skip("no mount command here")
     if mounted.returncode != 0:
         pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
     try:
