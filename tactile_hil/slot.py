@@ -41,7 +41,10 @@ class LatestSlot(Generic[T]):
         while self._version <= seen_version:
             self._changed.clear()
             try:
-                await asyncio.wait_for(self._changed.wait(), timeout_s)
+                # asyncio.timeout, not wait_for: no task per wait (the logic side waits
+                # 50-100 times a second).
+                async with asyncio.timeout(timeout_s):
+                    await self._changed.wait()
             except TimeoutError:
                 return self._version > seen_version
         return True

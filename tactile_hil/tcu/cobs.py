@@ -10,26 +10,21 @@ from __future__ import annotations
 def encode(data: bytes | bytearray) -> bytes:
     """COBS-encode ``data`` (any bytes, zeros included); the result holds no 0x00."""
     out = bytearray()
-    start = 0
-    n = len(data)
-    while True:
-        # A block is up to 254 non-zero bytes, prefixed by its length + 1.
-        zero = data.find(0, start, min(n, start + 254))
-        if zero < 0:
-            end = min(n, start + 254)
-            out.append(end - start + 1)
-            out += data[start:end]
-            if end == n:
-                # A full 254-byte block at the very end needs no trailing empty block.
-                return bytes(out)
-            start = end
-        else:
-            out.append(zero - start + 1)
-            out += data[start:zero]
-            start = zero + 1
-            if start == n:
-                out.append(1)  # the data ended in a zero: an empty final block stands for it
-                return bytes(out)
+    # Each zero-free piece becomes blocks of at most 254 bytes, each prefixed by its
+    # length + 1; a block shorter than 254 stands for the zero that followed it. split()
+    # does the scanning in C: a frame costs a few calls, not one per byte.
+    pieces = bytes(data).split(b"\0")
+    last = len(pieces) - 1
+    for i, piece in enumerate(pieces):
+        while len(piece) >= 254:
+            out.append(0xFF)
+            out += piece[:254]
+            piece = piece[254:]
+            if not piece and i == last:
+                return bytes(out)  # a full block at the very end needs no empty one after
+        out.append(len(piece) + 1)
+        out += piece
+    return bytes(out)
 
 
 def decode(run: bytes | bytearray | memoryview) -> bytes | None:

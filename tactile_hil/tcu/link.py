@@ -40,8 +40,10 @@ SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for the all-off frames to leave
 MAX_PENDING_BYTES = 2 * 72
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class LinkStats:
+    """Counters of the link. ``TcuLink.stats`` hands out a copy (a snapshot)."""
+
     frames_sent: int = 0
     commands_sent: int = 0
     heartbeats_sent: int = 0
@@ -268,7 +270,8 @@ class TcuLink:
             next_s = max(next_s + self._period_s, now)
             wake.clear()  # port loss and close() are checked above, not through the event
             with contextlib.suppress(TimeoutError):
-                await asyncio.wait_for(wake.wait(), next_s - loop.time())
+                async with asyncio.timeout_at(next_s):
+                    await wake.wait()
             if self._frame_changed and not port.lost.done() and not self._closing.is_set():
                 await asyncio.sleep(max(0.0, now + self._change_gap_s - loop.time()))
                 next_s = loop.time()  # the changed frame goes now; the period restarts
@@ -322,7 +325,7 @@ class TcuLink:
             seq = self._send(port, p.command_message(self._frame, 0), "commands_sent")
             self._sent_tactors = self._frame.tactors
             self._cmd_sent_s[seq] = now_s
-            self._stats = dataclasses.replace(self._stats, last_cmd_seq=seq)
+            self._stats.last_cmd_seq = seq
         elif choice is sv.Send.HEARTBEAT:
             self._send(port, p.Heartbeat(0), "heartbeats_sent")
         else:
@@ -338,7 +341,8 @@ class TcuLink:
 
     def _bump(self, **counts: int) -> None:
         s = self._stats
-        self._stats = dataclasses.replace(s, **{k: getattr(s, k) + v for k, v in counts.items()})
+        for name, n in counts.items():
+            setattr(s, name, getattr(s, name) + n)
 
     def _on_data(self, data: bytes) -> None:
         now = asyncio.get_running_loop().time()
@@ -361,11 +365,8 @@ class TcuLink:
             self._params_due = True
         sent_s = self._cmd_sent_s.pop(msg.ack_seq, None)
         if sent_s is not None:
-            self._stats = dataclasses.replace(
-                self._stats,
-                ack_latency_s=now_s - sent_s,
-                frames_acked=self._stats.frames_acked + 1,
-            )
+            self._stats.ack_latency_s = now_s - sent_s
+            self._stats.frames_acked += 1
             # Older seqs can no longer be acknowledged.
             self._cmd_sent_s = {k: v for k, v in self._cmd_sent_s.items() if v > sent_s}
         self._telem = msg
