@@ -29,16 +29,19 @@ from tactile_hil.service.control import ControlError, control_request_sync
 from tactile_hil.service.runtime import RuntimePaths
 
 SOAK_SCENARIO = "long/soak"
-# JSBSim flies the c172p with the scripted pilot at ~60x real time on one core of the
-# CI machine (tactile_hil.sim.bench); the daemon keeps that pace, so two hours take ~2 min.
-SOAK_SPEED = 60.0
+# JSBSim alone flies the c172p at ~60x real time on the CI machine (tactile_hil.sim.bench),
+# and the daemon keeps up to ~50x, but then its event loop is never idle and the
+# recorder's flush thread, which needs the same GIL, falls behind: at 49x it dropped 72,000
+# rows and RSS followed its (bounded) backlog. At 30x the loop has slack, nothing is
+# dropped, and two hours take 4 minutes.
+SOAK_SPEED = 30.0
 WARMUP_SIM_S = 600.0  # the scenario's first 10-minute cycle
 START_TIMEOUT_S = 60.0
 STOP_TIMEOUT_S = 20.0  # from the end of the flight (or the stop request) to the exit
 
 METHOD = """The daemon (tactile-hil run, real process) flies config/scenarios/long/soak.yaml
 (2 h of 10-minute cycles: climbs, descents, turns, the gamma and bank limits, speed
-changes) on the c172p at --speed 60, against the fake TCU process on a pty, recording to a
+changes) on the c172p at --speed 30, against the fake TCU process on a pty, recording to a
 temporary folder. Once a second of wall time: VmRSS from /proc/PID/status, the number of
 entries in /proc/PID/fd, then sim time from the control socket (fds first, so the status
 connection is never counted). Growth = last sample while flying minus the first sample at
@@ -257,7 +260,7 @@ def _figures(
 
 
 def bench_figures() -> dict[str, object]:
-    """Two simulated hours at --speed 60 (about 2 minutes of wall time on 2 cores)."""
+    """Two simulated hours at --speed 30 (about 4 minutes of wall time)."""
     figures: dict[str, object] = dict(run_soak())
     figures.pop("samples")
     figures["method"] = METHOD
