@@ -8,6 +8,7 @@ injects one fault and reads what the device applied (its --log), what the daemon
 
 from __future__ import annotations
 
+import json
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -17,6 +18,7 @@ from faultlib import (
     Event,
     FakeTcu,
     armed_after,
+    cli,
     first_after,
     kinds,
     query,
@@ -122,9 +124,9 @@ def test_garbage_both_ways_on_the_line(
         daemon = r.daemon(proxy.url)
         arm = _wait_armed(tcu)
         time.sleep(4.0)
-        status = daemon.status()
-        assert daemon.alive() and status is not None
-        decoder = status["link"]["stats"]["decoder"]
+        shown_json = cli("status", "--json")  # what a user sees
+        assert daemon.alive() and shown_json.returncode == 0, shown_json.stderr
+        decoder = json.loads(shown_json.stdout)["link"]["stats"]["decoder"]
         assert daemon.stop() == 0
     assert proxy.stats.garbage_bytes["up"] > 0 and proxy.stats.garbage_bytes["down"] > 0
     # The host's decoder met the garbage and counted it instead of failing.
