@@ -31,8 +31,6 @@ log = structlog.get_logger("tactile_hil.daemon")
 # that a silent stream turns into the "no data" cue within sim_stale_s + this (< 0.5 s).
 LOGIC_IDLE_S = 0.05
 LIVE_PERIOD_S = 0.2
-# The link state is sampled this often for the recording's link events.
-MONITOR_PERIOD_S = 0.02
 # systemd's watchdog is fed only while the logic side has ticked this recently.
 HEALTHY_TICK_AGE_S = 2.0
 ALERT_CUES = (Cue.ALERT_VERTICAL, Cue.ALERT_SIDE, Cue.ALERT_ENVELOPE)
@@ -181,19 +179,11 @@ class Daemon:
         if self.recorder is not None:
             self.recorder.record_telemetry(self._sim_time(), tel)
 
-    async def _monitor(self, link: TcuLink) -> None:
-        """Record every link state change (the state is a function of time: polled)."""
-        last_state = LinkState.DOWN
-        while True:
-            await asyncio.sleep(MONITOR_PERIOD_S)
-            state = link.state
-            if state is not last_state:
-                log.info("tcu_link", state=state.value, was=last_state.value)
-                if self.recorder is not None:
-                    self.recorder.record_event(
-                        self._sim_time(), f"link_{state.value}", {"was": last_state.value}
-                    )
-                last_state = state
+    def on_link_state(self, new: LinkState, old: LinkState) -> None:
+        """The TCU link's callback at every change of its state: logged and recorded."""
+        log.info("tcu_link", state=new.value, was=old.value)
+        if self.recorder is not None:
+            self.recorder.record_event(self._sim_time(), f"link_{new.value}", {"was": old.value})
 
     def _sim_time(self) -> float:
         rec = self.ticks.value
@@ -245,7 +235,6 @@ class Daemon:
                 tg.create_task(self._sim_side(), name="sim-side"),
                 tg.create_task(self._logic_side(link), name="logic-side"),
             ]
-            workers.append(tg.create_task(self._monitor(link), name="monitor"))
             workers.append(tg.create_task(watchdog_forever(self.notifier, self.healthy)))
             if self.recorder is not None:
                 workers.append(tg.create_task(flush_forever(self.recorder), name="flush"))

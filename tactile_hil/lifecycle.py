@@ -117,6 +117,7 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
                 tcu.url,
                 command_rate_hz=settings.command_rate_hz,
                 on_telemetry=daemon.on_telemetry,
+                on_state=daemon.on_link_state,
             )
             reloader = Reloader(daemon, load)
 

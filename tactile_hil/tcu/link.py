@@ -69,7 +69,8 @@ class TcuLink:
     an XBeeConnector with radio statistics, and a silent link is not reopened: the local
     module is fine, the RF is out). ``connector`` replaces the URL-based one (in-process fake).
     ``params`` (its seq is ignored) is sent whenever the link comes up or the device resets.
-    ``on_telemetry`` is called with every valid TELEM (e.g. to record it), on the loop.
+    ``on_telemetry`` is called with every valid TELEM (e.g. to record it), on the loop;
+    ``on_state(new, old)`` at every change of ``state`` (within one command period).
     """
 
     def __init__(
@@ -87,6 +88,7 @@ class TcuLink:
         params: p.Params | None = None,
         connector: Connector | None = None,
         on_telemetry: Callable[[Telemetry], None] | None = None,
+        on_state: Callable[[LinkState, LinkState], None] | None = None,
         change_gap_s: float | None = None,
     ) -> None:
         self.url = url
@@ -103,6 +105,8 @@ class TcuLink:
         self._change_gap_s = change_gap_s
         self.connector = connector or serial_connector(url, baudrate)
         self._on_telemetry = on_telemetry
+        self._on_state = on_state
+        self._reported = LinkState.DOWN
         self._reopen_after_s = reopen_after_s
         self._want_armed = arm
         self._params = params
@@ -235,6 +239,7 @@ class TcuLink:
         port.close()
         self._port = None
         self._telem_s = None
+        self._report(LinkState.DOWN)
         # Let the transport finish closing (its connection_lost runs as a task).
         with contextlib.suppress(TimeoutError):
             await asyncio.wait_for(asyncio.shield(port.lost), SHUTDOWN_DRAIN_S)
@@ -259,6 +264,7 @@ class TcuLink:
                 self._bump(stale_events=1)
                 log.warning("tcu_stale", silent_ms=round(self._stale_after_s * 1e3))
             state = new_state
+            self._report(state)
             if sv.reopen_due(self._telem_s, self._opened_s, now, self._reopen_after_s):
                 log.warning("tcu_reopen", silent_s=self._reopen_after_s)
                 return
@@ -338,6 +344,14 @@ class TcuLink:
         port.write(p.encode(dataclasses.replace(msg, seq=seq)))
         self._bump(frames_sent=1, **{counter: 1})
         return seq
+
+    def _report(self, state: LinkState) -> None:
+        old, self._reported = self._reported, state
+        if state is not old and self._on_state is not None:
+            try:
+                self._on_state(state, old)
+            except Exception:  # a consumer's bug must not stop the writer
+                log.exception("tcu_state_handler_failed")
 
     def _bump(self, **counts: int) -> None:
         s = self._stats
