@@ -229,3 +229,20 @@ def test_telemetry_in_si_units() -> None:
     assert t.drive_v[15] == pytest.approx(4.8)
     assert (t.ack_seq, t.trip_count, t.device_ms, t.fault_mask) == (42, 2, 123456, 0x8001)
     assert protocol.speed_counts(300.04) == 3000 and protocol.drive_counts(9.0) == 250
+
+
+def _crc_bitwise(data: bytes) -> int:
+    """CRC-16/CCITT-FALSE by its definition, one bit at a time (the reference)."""
+    crc = 0xFFFF
+    for byte in data:
+        crc ^= byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+@given(st.binary(max_size=300))
+def test_crc_matches_its_bitwise_definition(data: bytes) -> None:
+    assert crc16_ccitt_false(data) == _crc_bitwise(data)
+    half = len(data) // 2
+    assert crc16_ccitt_false(data[half:], crc16_ccitt_false(data[:half])) == _crc_bitwise(data)
