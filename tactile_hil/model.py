@@ -64,6 +64,25 @@ class AircraftState:
     stamp_s: Mapping[str, float] = field(default_factory=dict)
     bad: frozenset[str] = frozenset()
 
+    def not_fresh(self, names: tuple[str, ...], now_s: float, ttl_s: float) -> list[str]:
+        """The fields among ``names`` whose quality is not FRESH (OLD or BAD), in order.
+
+        Same rule as :meth:`quality`, in one pass: the flight data asks for 17 fields at
+        every tick.
+        """
+        stamps, bad, isfinite = self.stamp_s, self.bad, math.isfinite
+        out = []
+        for name in names:
+            stamp = stamps.get(name)
+            if (
+                stamp is None
+                or now_s - stamp > ttl_s
+                or name in bad
+                or not isfinite(getattr(self, name))
+            ):
+                out.append(name)
+        return out
+
     def quality(self, name: str, now_s: float, ttl_s: float) -> Quality:
         """Quality of field ``name`` at daemon time ``now_s`` with time-to-live ``ttl_s``."""
         value = getattr(self, name)

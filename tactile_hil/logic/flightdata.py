@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tactile_hil.model import AircraftState, FlightData, Quality
+from tactile_hil.model import AircraftState, FlightData
 
 G_MPS2 = 9.80665
 MIN_GROUND_SPEED_MPS = 1.0  # below this the track (and so chi_dot) is undefined: 0 is shown
@@ -40,7 +40,7 @@ class TrackerMemory:
 
 
 def _stale(state: AircraftState, names: tuple[str, ...], now_s: float, ttl_s: float) -> list[str]:
-    return [n for n in names if state.quality(n, now_s, ttl_s) is not Quality.FRESH]
+    return state.not_fresh(names, now_s, ttl_s)
 
 
 def _wrap180(angle_deg: float) -> float:
