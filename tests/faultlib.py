@@ -156,17 +156,11 @@ class FakeXPlane:
     started_s: float  # time.monotonic() of its "ready" line: its clock's zero, within ms
 
     @classmethod
-    def start(cls, *args: str) -> FakeXPlane:
+    def start(cls, *args: str, port: int = 0) -> FakeXPlane:
+        """Spawn it on UDP ``port`` (0: any free one) and wait for its "ready" line."""
+        cmd = [sys.executable, "-m", "tactile_hil.sim.xplane.fake", "--port", str(port)]
         proc = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "tactile_hil.sim.xplane.fake",
-                "--port",
-                "0",
-                "--no-beacon",
-                *args,
-            ],
+            [*cmd, "--no-beacon", *args],
             stdout=subprocess.PIPE,
             text=True,
         )
@@ -184,6 +178,14 @@ class FakeXPlane:
 
     def stop(self) -> None:
         _stop_process(self.proc)
+
+
+def free_udp_port() -> int:
+    """A UDP port on loopback that nobody had bound a moment ago."""
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
 
 
 def cli(*args: str, timeout_s: float = 60.0) -> subprocess.CompletedProcess[str]:
@@ -402,8 +404,8 @@ class Rig:
         self._proxies.append(proxy)
         return proxy
 
-    def xplane(self, *args: str) -> FakeXPlane:
-        xplane = FakeXPlane.start(*args)
+    def xplane(self, *args: str, port: int = 0) -> FakeXPlane:
+        xplane = FakeXPlane.start(*args, port=port)
         self._xplanes.append(xplane)
         return xplane
 

@@ -2,6 +2,10 @@
 for a while; the pilot must feel the "no data" cue within 0.5 s, and the display must
 come back by itself when the stream does.
 
+The daemon comes up first and asks a silent port for data (it re-subscribes every 0.5 s
+while nothing arrives), then the fake X-Plane starts there: its stall, timed from its own
+start, then always falls after the display is up, however slowly the daemon started.
+
 Clocks: the fake X-Plane stalls at a fixed time after its "ready" line, and the fake
 TCU's log is on its own clock; both are mapped onto time.monotonic() within a few ms
 (faultlib.FakeTcu.device_ms_at).
@@ -13,7 +17,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from faultlib import Event, armed_after, kinds, query, rig, wait_until
+from faultlib import Event, armed_after, free_udp_port, kinds, query, rig, wait_until
 
 from tactile_hil.logic.layout import Layout, load_layout
 
@@ -37,13 +41,14 @@ def test_sim_stream_stalls_then_resumes(
     layout = load_layout("default")
     with rig(tmp_path) as r:
         tcu = r.tcu("tcu")
-        xplane = r.xplane("--stall-after", str(stall_after_s), "--stall-for", str(stall_for_s))
-        xplane_args = ["--xplane-host", "127.0.0.1", "--xplane-port", str(xplane.port)]
+        port = free_udp_port()
+        xplane_args = ["--xplane-host", "127.0.0.1", "--xplane-port", str(port)]
         daemon = r.daemon(tcu.url, "--source", "xplane", *xplane_args)
         wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
+        stall = ["--stall-after", str(stall_after_s), "--stall-for", str(stall_for_s)]
+        xplane = r.xplane(*stall, port=port)
         stall_s = xplane.started_s + stall_after_s
         resume_s = stall_s + stall_for_s
-        assert time.monotonic() < stall_s - 0.5, "the daemon came up too late for the stall"
         time.sleep(resume_s + 1.5 - time.monotonic())
         assert daemon.alive()
         assert daemon.stop() == 0
