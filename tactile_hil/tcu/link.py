@@ -207,7 +207,8 @@ class TcuLink:
                     break
                 backoff = sv.next_backoff_s(backoff, *self._backoff)
                 with contextlib.suppress(TimeoutError):
-                    await asyncio.wait_for(self._closing.wait(), backoff)
+                    async with asyncio.timeout(backoff):
+                        await self._closing.wait()
         finally:
             self._running = False
             self._done.set()
@@ -242,7 +243,8 @@ class TcuLink:
         self._report(LinkState.DOWN)
         # Let the transport finish closing (its connection_lost runs as a task).
         with contextlib.suppress(TimeoutError):
-            await asyncio.wait_for(asyncio.shield(port.lost), SHUTDOWN_DRAIN_S)
+            async with asyncio.timeout(SHUTDOWN_DRAIN_S):
+                await asyncio.shield(port.lost)
 
     async def _serve(self, port: Port) -> None:
         loop = asyncio.get_running_loop()
