@@ -82,13 +82,16 @@ def test_tcu_killed_then_restarted_at_the_same_path(
 def test_cable_pulled_and_replugged(
     tmp_path: Path, record_property: Callable[[str, object], None]
 ) -> None:
-    unplug_s, down_s = 3.0, 1.0
+    unplug_s, down_s = 2.0, 1.0
     link = tmp_path / "tcu"
+    # The daemon comes up first, on a path that is no serial port yet (it retries every
+    # 0.5 s at most), so that however slowly it starts, it is flying before the unplug.
+    link.symlink_to("/dev/null")
     with rig(tmp_path) as r:
+        daemon = r.daemon(str(link))
         tcu = r.tcu(
             "tcu", "--disconnect-after", str(unplug_s), "--down-for", str(down_s), link=link
         )
-        daemon = r.daemon(str(link))
         first = _wait_armed(tcu)
         assert first["device_ms"] < unplug_s * 1000, "armed too late to test the unplug"
         replug_ms = int((unplug_s + down_s) * 1000)
