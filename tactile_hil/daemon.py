@@ -88,6 +88,8 @@ class Daemon:
         self.summary = Summary()
         self._stop = asyncio.Event()
         self._last_cue = Cue.OFF
+        self._last_tel: Telemetry | None = None
+        self._sim_fresh = False
         self.link: TcuLink | None = None
 
     def reload(self, settings: RunSettings, pipeline: Pipeline) -> list[str]:
@@ -156,9 +158,10 @@ class Daemon:
     async def _logic_side(self, link: TcuLink) -> None:
         loop = asyncio.get_running_loop()
         seen = 0
-        # Not `while True`: Python 3.11's asyncio.wait_for (inside wait_newer) swallows a
-        # cancel that lands as a new state arrives, and at a high --speed one nearly
-        # always does; the TaskGroup then waited for this loop forever on stop.
+        # Not `while True`: the loop also ends on the stop flag, not only on cancellation.
+        # Python 3.11's asyncio.wait_for swallows a cancel that lands as its inner wait
+        # completes (found by the soak at --speed 60, where one nearly always does); the
+        # slot now uses asyncio.timeout, and this keeps the stop safe whatever it awaits.
         while not self._stop.is_set():
             await self.states.wait_newer(seen, LOGIC_IDLE_S)
             seen = self.states.version
@@ -169,21 +172,41 @@ class Daemon:
                 continue
             rec = self.pipeline.step(state, now, time.time())
             link.submit(rec.frame)
+            if rec.flight.valid != self._sim_fresh:
+                self._sim_fresh = rec.flight.valid
+                self._sim_event(rec)
             self._count(rec)
             self.ticks.put(rec)
             if self.recorder is not None:
                 self.recorder.record_tick(rec)
 
     def on_telemetry(self, tel: Telemetry) -> None:
-        """The TCU link's callback for every valid telemetry frame."""
-        if self.recorder is not None:
-            self.recorder.record_telemetry(self._sim_time(), tel)
+        """The TCU link's callback for every valid telemetry frame: recorded, and its
+        arming and watchdog edges recorded as events."""
+        last, self._last_tel = self._last_tel, tel
+        if self.recorder is None:
+            return
+        t = self._sim_time()
+        self.recorder.record_telemetry(t, tel)
+        if tel.watchdog_tripped and (last is None or not last.watchdog_tripped):
+            self.recorder.record_event(t, "tcu_tripped", {"trip_count": tel.trip_count})
+        if last is not None and tel.armed != last.armed:
+            kind = "tcu_armed" if tel.armed else "tcu_disarmed"
+            self.recorder.record_event(t, kind, {"trip_count": tel.trip_count})
 
     def on_link_state(self, new: LinkState, old: LinkState) -> None:
         """The TCU link's callback at every change of its state: logged and recorded."""
         log.info("tcu_link", state=new.value, was=old.value)
         if self.recorder is not None:
             self.recorder.record_event(self._sim_time(), f"link_{new.value}", {"was": old.value})
+
+    def _sim_event(self, rec: TickRecord) -> None:
+        kind = "sim_fresh" if rec.flight.valid else "sim_stale"
+        log.info(kind, stale_fields=list(rec.flight.stale_fields))
+        if self.recorder is not None:
+            self.recorder.record_event(
+                rec.t_s, kind, {"stale_fields": list(rec.flight.stale_fields)}
+            )
 
     def _sim_time(self) -> float:
         rec = self.ticks.value

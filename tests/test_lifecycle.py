@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 
 from tactile_hil.config.loader import CONFIG_ROOT
-from tactile_hil.service.runtime import RuntimePaths
+from tactile_hil.service.runtime import RuntimePaths, process_alive
 
 
 def _cli(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
@@ -53,8 +53,7 @@ def test_start_status_stop(daemon: Path) -> None:
     pid = status["pid"]
     proc = _cli("stop")
     assert proc.returncode == 0 and f"stopped (pid {pid})" in proc.stdout
-    with pytest.raises(ProcessLookupError):
-        os.kill(pid, 0)
+    assert not process_alive(pid)  # gone (a zombie waiting for init to reap it counts)
     assert _cli("status").returncode == 3
 
 

@@ -158,3 +158,18 @@ def test_a_live_tactile_hil_without_the_lock_is_refused_too(tmp_path: Path) -> N
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_a_zombie_is_not_alive() -> None:
+    import subprocess
+    import sys
+    import time
+
+    from tactile_hil.service.runtime import process_alive
+
+    child = subprocess.Popen([sys.executable, "-c", "pass"])
+    deadline = time.monotonic() + 10
+    while process_alive(child.pid) and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert not process_alive(child.pid)  # exited but not yet reaped: a zombie
+    assert child.poll() == 0  # only now reaped

@@ -107,13 +107,18 @@ def ensure_private_dir(path: Path) -> None:
 
 
 def process_alive(pid: int) -> bool:
+    """Whether ``pid`` runs: a zombie (exited, not yet reaped by its parent) does not."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
         return True  # exists, belongs to someone else
-    return True
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return True  # no /proc: kill(0) is all we know
+    return state != "Z"
 
 
 def is_tactile_hil(pid: int) -> bool:
