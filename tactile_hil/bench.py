@@ -65,6 +65,10 @@ def run_groups(only: list[str] | None = None) -> dict[str, Any]:
 
 
 def main(*, json_output: bool, only: list[str] | None = None) -> int:
+    from tactile_hil.logs import configure_logging
+
+    # The groups run real links and daemons in this process: only their warnings show.
+    configure_logging(level="warning")
     result = run_groups(only)
     if json_output:
         json.dump(result, sys.stdout, indent=2, sort_keys=True)
