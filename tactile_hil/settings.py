@@ -104,6 +104,8 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--xplane-mode", dest="xplane_mode", choices=["rref", "data"], default=None)
     p.add_argument("--xplane-bind-port", dest="xplane_bind_port", type=int, default=None)
     p.add_argument("--tcu", default=None, help="fake | fake-xbee | qemu | URL | xbee:URL")
+    p.add_argument("--tick-rate-hz", dest="tick_rate_hz", type=float, default=None)
+    p.add_argument("--command-rate-hz", dest="command_rate_hz", type=float, default=None)
     p.add_argument("--record-dir", dest="record_dir", default=None)
     p.add_argument("--live", choices=["auto", "on", "off"], default=None)
     p.add_argument("--log-level", dest="log_level", default="info")

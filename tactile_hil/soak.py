@@ -32,24 +32,28 @@ SOAK_SCENARIO = "long/soak"
 # JSBSim alone flies the c172p at ~60x real time on the CI machine (tactile_hil.sim.bench),
 # and the daemon keeps up to ~50x, but then its event loop is never idle and the
 # recorder's flush thread, which needs the same GIL, falls behind: at 49x it dropped 72,000
-# rows and RSS followed its (bounded) backlog. At 30x the loop has slack, nothing is
-# dropped, and two hours take 4 minutes.
+# rows and RSS followed its (bounded) backlog. At 30x with 25 logic ticks per simulated
+# second (750 ticks/s of wall time, half the load of the default 50) the loop keeps slack
+# on a shared machine too, nothing is dropped, and two hours take 4 minutes. The tick rate
+# changes how often the same code runs, not which code: a leak still shows.
 SOAK_SPEED = 30.0
+SOAK_TICK_RATE_HZ = 25.0
 WARMUP_SIM_S = 600.0  # the scenario's first 10-minute cycle
 START_TIMEOUT_S = 60.0
 STOP_TIMEOUT_S = 20.0  # from the end of the flight (or the stop request) to the exit
 
-METHOD = """The daemon (tactile-hil run, real process) flies config/scenarios/long/soak.yaml
-(2 h of 10-minute cycles: climbs, descents, turns, the gamma and bank limits, speed
-changes) on the c172p at --speed 30, against the fake TCU process on a pty, recording to a
-temporary folder. Once a second of wall time: VmRSS from /proc/PID/status, the number of
-entries in /proc/PID/fd, then sim time from the control socket (fds first, so the status
-connection is never counted). Growth = last sample while flying minus the first sample at
-or after 600 s simulated (the first cycle is the warm-up). The RSS slope is a least-squares
-fit over the samples after the warm-up. The recorder's backlog (entries buffered for the
-next flush) is sampled with them: memory that a lagging flush holds is not a leak, so the
-floor growth (lowest RSS of the last quarter of the samples after the warm-up minus the
-lowest of the first quarter) is the figure a leak moves and a backlog does not."""
+METHOD = """The daemon (tactile-hil run, real process) flies config/scenarios/long/soak.yaml (2 h of
+10-minute cycles: climbs, descents, turns, the gamma and bank limits, speed changes) on
+the c172p at --speed 30 with 25 logic ticks per simulated second, against the fake TCU
+process on a pty, recording to a temporary folder. Once a second of wall time: VmRSS from
+/proc/PID/status, the number of entries in /proc/PID/fd, then sim time from the control
+socket (fds first, so the status connection is never counted). Growth = last sample while
+flying minus the first sample at or after 600 s simulated (the first cycle is the warm-
+up). The RSS slope is a least-squares fit over the samples after the warm-up. The
+recorder's backlog (entries buffered for the next flush) is sampled with them: memory that
+a lagging flush holds is not a leak, so the floor growth (lowest RSS of the last quarter
+of the samples after the warm-up minus the lowest of the first quarter) is the figure a
+leak moves and a backlog does not."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -161,6 +165,7 @@ def run_soak(
         try:
             argv = ["run", "--live", "off", "--tcu", pty, "--scenario", scenario]
             argv += ["--speed", str(speed), "--record-dir", str(tmp / "runs")]
+            argv += ["--tick-rate-hz", str(SOAK_TICK_RATE_HZ)]
             daemon = subprocess.Popen(
                 [sys.executable, "-m", "tactile_hil.cli", *argv],
                 stdout=subprocess.PIPE,
