@@ -6,23 +6,14 @@ import dataclasses
 import math
 
 import pytest
+from test_envelope_limits import fd as level_flight  # one level-flight FlightData
 
 from tactile_hil.logic.patterns import HOLD_MARGIN, held_slot, slot_of
 from tactile_hil.logic.pipeline import Pipeline, build_pipeline
-from tactile_hil.model import AircraftState, Cue, FlightData, TactorCommand
+from tactile_hil.model import AircraftState, Cue, TactorCommand
 from tactile_hil.settings import RunSettings
 
 VERTICAL = tuple(range(8))  # abdomen 1-4 and back 5-8
-
-
-def level_flight(**kw: float) -> FlightData:
-    base = dict(
-        t_s=0.0, gamma_deg=0.0, turn_rate_dps=0.0, track_deg=0.0, nz_g=1.0, nx_g=0.0,
-        ias_kt=100.0, tas_kt=100.0, ground_speed_mps=51.4, pitch_deg=0.0, bank_deg=0.0,
-        height_agl_m=1000.0, lat_deg=47.0, lon_deg=-122.0, alt_msl_m=1000.0,
-    )  # fmt: skip
-    base.update(kw)
-    return FlightData(valid=True, **base)  # type: ignore[arg-type]
 
 
 @pytest.fixture(scope="module")
