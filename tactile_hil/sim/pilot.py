@@ -166,13 +166,25 @@ def _pitch(
         nz_cmd = _clip(nz_cmd, g.nz_cmd_min_g, g.nz_cmd_max_g)
     else:
         nz_cmd = target
-    error = nz_cmd - s.nz_g
-    integral = _clip(m.elevator_int + g.nz_ki_per_g_s * error * dt, -1.0, 1.0)
-    raw = g.nz_kp_per_g * error + integral - g.q_kd_per_dps * s.q_dps
-    out = _clip(raw, -1.0, 1.0)
-    if out != raw:  # saturated: stop integrating (anti-windup)
-        integral = m.elevator_int
+    out, integral = _pi_stick(
+        nz_cmd - s.nz_g, m.elevator_int, g.nz_kp_per_g, g.nz_ki_per_g_s, 1.0,
+        g.q_kd_per_dps * s.q_dps, dt,
+    )  # fmt: skip
     return out, replace(m, pitch_mode=mode, pitch_target=target, elevator_int=integral)
+
+
+def _pi_stick(
+    error: float, integral: float, kp: float, ki: float, int_max: float, damping: float, dt: float
+) -> tuple[float, float]:
+    """One stick axis: PI on ``error`` minus a rate ``damping``, output in [-1, 1].
+
+    Returns (output, integral). The integral is bounded by ``int_max`` and held while the
+    output saturates (conditional integration: no wind-up on a full deflection).
+    """
+    new = _clip(integral + ki * error * dt, -int_max, int_max)
+    raw = kp * error + new - damping
+    out = _clip(raw, -1.0, 1.0)
+    return out, (new if out == raw else integral)
 
 
 def _roll(
@@ -188,12 +200,10 @@ def _roll(
         wanted = value
     start = s.bank_deg if m.roll_mode == "aileron" or not m.roll_mode else m.bank_target_deg
     target = _ease(start, wanted, ch.bank_rate_dps, dt)
-    error = target - s.bank_deg
-    integral = _clip(m.aileron_int + g.bank_ki_per_deg_s * error * dt, -0.5, 0.5)
-    raw = g.bank_kp_per_deg * error + integral - g.p_kd_per_dps * s.p_dps
-    out = _clip(raw, -1.0, 1.0)
-    if out != raw:
-        integral = m.aileron_int
+    out, integral = _pi_stick(
+        target - s.bank_deg, m.aileron_int, g.bank_kp_per_deg, g.bank_ki_per_deg_s, 0.5,
+        g.p_kd_per_dps * s.p_dps, dt,
+    )  # fmt: skip
     return out, replace(m, roll_mode=mode, bank_target_deg=target, aileron_int=integral)
 
 
