@@ -29,15 +29,15 @@ HOST_TEST_SRC := tests/test_main.c tests/test_protocol.c tests/test_fuzz.c tests
 all: qemu lm3s6965 stm32f103 size
 
 # --- generated headers -------------------------------------------------------------------
-$(GEN)/tcu_frames_vectors.h: $(VECTORS) tools/frames_to_c.py
+$(GEN)/tcu_frames_vectors.h: $(VECTORS) tools/frames_to_c.py tools/cgen.py
 	@mkdir -p $(@D)
 	$(PYTHON) tools/frames_to_c.py $< $@
 
-$(GEN)/tactor_params.h: $(TACTOR_YAML) tools/tactor_yaml_to_c.py
+$(GEN)/tactor_params.h: $(TACTOR_YAML) tools/tactor_yaml_to_c.py tools/cgen.py
 	@mkdir -p $(@D)
 	$(PYTHON) tools/tactor_yaml_to_c.py $< $@
 
-$(GEN)/tactor_controller_vectors.h: $(CTL_VECTORS) tools/controller_to_c.py
+$(GEN)/tactor_controller_vectors.h: $(CTL_VECTORS) tools/controller_to_c.py tools/cgen.py
 	@mkdir -p $(@D)
 	$(PYTHON) tools/controller_to_c.py $< $@
 

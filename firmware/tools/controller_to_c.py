@@ -7,7 +7,8 @@ Python controllers) into a C header the host tests replay. Standard library only
 from __future__ import annotations
 
 import json
-import sys
+
+from cgen import run, write_lines
 
 INPUTS = ("target_rad_s", "measured_rad_s", "age_s", "dt_s")
 OUTPUTS = ("drive_v", "integ", "hold", "omega_hat_rad_s")
@@ -58,11 +59,8 @@ def main(src: str, dst: str) -> None:
             f"VEC_STEPS_{i}}},"
         )
     out += ["};", ""]
-    with open(dst, "w", encoding="utf-8") as fh:
-        fh.write("\n".join(out))
+    write_lines(dst, out)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    run(main, __doc__)

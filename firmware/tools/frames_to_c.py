@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import json
 import struct
-import sys
+
+from cgen import run, write_lines
 
 C_TYPE = {
     "HEARTBEAT": "PROTO_HEARTBEAT",
@@ -109,11 +110,8 @@ def main(src: str, dst: str) -> None:
             f"offsetof(proto_rx_stats_t, {name}), {c_str(name)}}},"
         )
     out += ["};", ""]
-    with open(dst, "w", encoding="utf-8") as fh:
-        fh.write("\n".join(out))
+    write_lines(dst, out)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    run(main, __doc__)

@@ -10,7 +10,8 @@ tests/test_firmware_params.py checks the result against tactile_hil.tactor.param
 from __future__ import annotations
 
 import re
-import sys
+
+from cgen import run, write_lines
 
 # YAML key -> (C macro, unit) for every key the schema (TactorParamsFile) allows.
 KEYS = {
@@ -62,11 +63,8 @@ def main(src: str, dst: str) -> None:
         literal = str(marks) + "u" if key == "marks_per_rev" else repr(float(values[key]))
         out.append(f"#define {macro} {literal} /* {unit} */")
     out += ["#endif", ""]
-    with open(dst, "w", encoding="utf-8") as fh:
-        fh.write("\n".join(out))
+    write_lines(dst, out)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
-        raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    run(main, __doc__)
