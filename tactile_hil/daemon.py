@@ -242,7 +242,7 @@ class Daemon:
             seen = self.ticks.version
             rec = self.ticks.value
             assert rec is not None
-            lines = render(rec, link.state.value, self.sim.rate())
+            lines = render(rec, self.pipeline.layout, link.state.value, self.sim.rate())
             # Move up over the previous drawing and overwrite it in place.
             out.write((f"\x1b[{drawn}F" if drawn else "") + "".join(f"\x1b[2K{x}\n" for x in lines))
             out.flush()

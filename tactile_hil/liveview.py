@@ -5,11 +5,14 @@ Pure rendering (a TickRecord in, lines out); the daemon decides when to draw.
 
 from __future__ import annotations
 
+from tactile_hil.logic.layout import COLUMNS, ROWS, Layout
 from tactile_hil.model import TactileFrame, TickRecord
 
-# Tactor numbers per column, top to bottom (default layout, DESIGN.md "Tactor layout").
-COLUMNS = (("abdomen", (1, 2, 3, 4)), ("back", (5, 6, 7, 8)), ("left", (9, 10, 11, 12)),
-           ("right", (13, 14, 15, 16)))  # fmt: skip
+
+def columns(layout: Layout) -> list[tuple[str, list[int]]]:
+    """Tactor numbers per column of ``layout``, row 1 (next to level) first."""
+    rows = sorted(layout.tactors, key=lambda t: t.row)
+    return [(name, [t.number for t in rows if t.column == name]) for name in COLUMNS]
 
 
 def _cell(frame: TactileFrame, number: int) -> str:
@@ -20,11 +23,12 @@ def _cell(frame: TactileFrame, number: int) -> str:
     return f"{mark}{cmd.frequency_hz:>3.0f} "
 
 
-def render(rec: TickRecord, link: str, sim_rate: float) -> list[str]:
+def render(rec: TickRecord, layout: Layout, link: str, sim_rate: float) -> list[str]:
     """Lines of the live view for one tick (no escape codes)."""
     fd, env = rec.flight, rec.envelope
-    head = "  ".join(f"{name:^5}" for name, _ in COLUMNS)
-    rows = ["  ".join(_cell(rec.frame, col[i]) for _, col in COLUMNS) for i in range(4)]
+    cols = columns(layout)
+    head = "  ".join(f"{name:^5}" for name, _ in cols)
+    rows = ["  ".join(_cell(rec.frame, col[i]) for _, col in cols) for i in range(ROWS)]
     limits = " ".join(
         f"{lim.name}={lim.proximity:.2f}{'*' if lim.reached else ''}"
         for lim in env.limits
