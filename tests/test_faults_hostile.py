@@ -36,16 +36,23 @@ def test_a_poisoned_reply_blanks_one_tick_and_the_next_good_one_shows_the_path(
         assert status is not None and status["sim"]["fresh"] and not status["sim"]["stale_fields"]
         assert status["logic"]["flc"]["nonfinite_inputs"] == 0  # the FLC never saw it
         assert status["sim"]["stats"]["rejected_values"] == 2 * figures["poison_sent"]
-        cues = _cues(_recording(r.tmp))
+        ticks = query(
+            _recording(r.tmp),
+            "SELECT cue, state_bad, flight_stale_fields FROM tick "
+            "JOIN tactor ON tactor.tick_id = tick.id ORDER BY tick.id",
+        )
     # On the device: every poison that reached a tick blanked the display, and it came back.
     assert figures["poison_blanked"] >= 1, figures
     record_property("poison_recovery_ms", figures["poison_recovery_ms"])
-    # In the daemon's record: after the start, each "no data" tick is alone, the very next
-    # tick (the first good sample after the poison) shows the flight path again.
-    first_shown = cues.index("display")
-    blanks = [i for i, cue in enumerate(cues) if cue == "no_data" and i > first_shown]
-    assert 1 <= len(blanks) <= figures["poison_sent"], blanks
-    assert all(cues[i + 1] == "display" for i in blanks if i + 1 < len(cues)), cues
+    # In the daemon's record: each tick that took a poisoned state showed "no data", and
+    # the very next one (the first good sample after it) the flight path again, unless the
+    # loaded machine had stalled the whole stream meanwhile (every field old, pitch too).
+    poisoned = [i for i, (_, bad, _) in enumerate(ticks) if "v_north_mps" in (bad or "")]
+    assert 1 <= len(poisoned) <= figures["poison_sent"], poisoned
+    assert all(ticks[i][0] == "no_data" for i in poisoned)
+    after = [ticks[i + 1] for i in poisoned if i + 1 < len(ticks)]
+    assert all(cue == "display" or "pitch_deg" in (stale or "") for cue, _, stale in after)
+    assert any(cue == "display" for cue, _, _ in after), after
 
 
 def test_foreign_datagrams_never_reach_the_display() -> None:
