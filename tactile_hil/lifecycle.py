@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import dataclasses
+import gc
 import os
 import signal
 import sys
@@ -110,6 +111,10 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
                 handlers = _handlers(daemon, reloader, web, keeper)
                 async with ControlServer(paths.control_socket, handlers):
                     flying = True
+                    # What start-up built lives for the whole run: out of the collector's
+                    # sight, a full collection (~30 ms over it, holding the GIL) no longer
+                    # stalls a tick, or the loop while a reload builds in its thread.
+                    gc.freeze()
                     summary = await _fly(daemon, link, live, keeper)
         finally:
             await (tcu.stop() if keeper is None else keeper.stop())
