@@ -34,7 +34,14 @@ pytest: $(STAMP) system-packages
 firmware-test: system-packages
 	$(MAKE) -C firmware test all
 
-test: lint typecheck firmware-test pytest
+# Each step in turn, with its time, so that a slow step shows where the minutes go.
+TEST_STEPS := $(STAMP) system-packages lint typecheck firmware-test pytest
+test:
+	@for step in $(TEST_STEPS); do \
+	  start=$$(date +%s); \
+	  $(MAKE) --no-print-directory $$step || exit $$?; \
+	  echo "make test: $$step took $$(( $$(date +%s) - start )) s"; \
+	done
 
 bench: $(STAMP)
 	$(VENV)/bin/tactile-hil bench --json
