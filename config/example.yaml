@@ -5,6 +5,9 @@
 # Equations: paper section 4.1 (eq 11-15); docs/aircraft.md explains each limit.
 
 name: example                 # required: shown in logs and records
+# --aircraft auto (--source xplane) picks the file whose list names X-Plane's aircraft:
+# ICAO type codes (C172) or globs on the .acf file's name (Cessna_172*.acf); default none.
+match: []
 jsbsim_model: c172p           # required: a folder under jsbsim.get_default_root_dir()/aircraft
 description: ""               # free text
 

@@ -15,6 +15,7 @@ from typing import Any, Literal
 
 from pydantic import Field, ValidationError, ValidationInfo, field_validator
 
+from tactile_hil.config.aircraft import AUTO, DEFAULT_AIRCRAFT
 from tactile_hil.config.loader import StrictModel, describe_validation_error, load_model
 from tactile_hil.errors import ConfigError
 from tactile_hil.tcu.address import check_spec
@@ -27,7 +28,9 @@ class RunSettings(StrictModel):
     """Everything ``tactile-hil run`` needs besides the per-kind config files."""
 
     source: Source = "jsbsim"
-    aircraft: str = "c172p"
+    # A file under config/aircraft/, or "auto" (source xplane only, and its default when
+    # resolve_settings merges the sources): the file whose match: names X-Plane's aircraft.
+    aircraft: str = DEFAULT_AIRCRAFT
     scenario: str = "paper"
     # Simulated seconds per wall second (JSBSim source only; X-Plane runs at its own pace).
     speed: float = Field(default=1.0, gt=0.0, le=1000.0)
@@ -69,6 +72,13 @@ class RunSettings(StrictModel):
     @classmethod
     def _web_address(cls, value: str) -> str:
         parse_web(value)  # ValueError: pydantic reports it against the key
+        return value
+
+    @field_validator("aircraft")
+    @classmethod
+    def _auto_needs_xplane(cls, value: str, info: ValidationInfo) -> str:
+        if value == AUTO and info.data.get("source") != "xplane":
+            raise ValueError("auto needs source xplane: X-Plane names the aircraft it flies")
         return value
 
     @field_validator("tcu")
@@ -113,6 +123,8 @@ def resolve_settings(
         file_values = load_model(config_file, RunSettings).model_dump(exclude_unset=True)
     env_values = _from_env(os.environ if environ is None else environ)
     merged = {**file_values, **env_values, **{k: v for k, v in cli.items() if v is not None}}
+    if "aircraft" not in merged and merged.get("source") == "xplane":
+        merged["aircraft"] = AUTO  # X-Plane names its aircraft; JSBSim's default is c172p
     try:
         return RunSettings.model_validate(merged)
     except ValidationError as exc:
@@ -133,7 +145,12 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     """The options of ``run`` and ``start``: one per RunSettings key, unset by default."""
     p.add_argument("--config", default=None, help="YAML file of run settings")
     p.add_argument("--source", choices=["jsbsim", "xplane", "jsbsim+xplane"], default=None)
-    p.add_argument("--aircraft", default=None, help="config/aircraft/NAME.yaml (default c172p)")
+    p.add_argument(
+        "--aircraft",
+        default=None,
+        help="config/aircraft/NAME.yaml, or auto: the file matching X-Plane's aircraft "
+        "(default: auto with --source xplane, else c172p)",
+    )
     p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
     p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
     p.add_argument("--xplane-host", dest="xplane_host", default=None)

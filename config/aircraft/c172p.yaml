@@ -1,6 +1,8 @@
 # Cessna 172P Skyhawk on JSBSim's bundled c172p model: the default aircraft.
 # Every key is explained in config/example.yaml; sources in docs/aircraft.md.
 name: c172p
+# --aircraft auto picks this file for X-Plane aircraft of these ICAO codes or .acf files.
+match: ["C172", "Cessna_172*.acf"]
 jsbsim_model: c172p
 description: Cessna 172P Skyhawk (JSBSim c172p), normal category
 vne_kt: 158          # POH section 2, airspeed limitations: V_NE 158 KIAS

@@ -1,6 +1,8 @@
 # Cessna 182 Skylane on JSBSim's bundled c182 model: the second GA type. (JSBSim also
 # bundles a pa28, but that BETA model trims only below ~80 kt and goes NaN on the ground.)
 name: c182
+# --aircraft auto picks this file for X-Plane aircraft of these ICAO codes or .acf files.
+match: ["C182", "Cessna_182*.acf"]
 jsbsim_model: c182
 description: Cessna 182 Skylane (JSBSim c182), normal category
 vne_kt: 179          # POH section 2, airspeed limitations: V_NE 179 KIAS

@@ -1,6 +1,8 @@
 # General Dynamics F-16 on JSBSim's bundled f16 model (fly-by-wire: the stick commands
 # load factor and roll rate): the fast aircraft.
 name: f16
+# --aircraft auto picks this file for X-Plane aircraft of these ICAO codes or .acf files.
+match: ["F16", "F-16*.acf", "F16*.acf"]
 jsbsim_model: f16
 description: F-16 (JSBSim f16), fly-by-wire fighter
 vne_kt: 800          # F-16 airspeed limit 800 KCAS (and Mach 2.05, not modelled here)

@@ -7,13 +7,36 @@ handbook gives them; the envelope converts to SI where the equations need it.
 
 from __future__ import annotations
 
-from typing import Self
+import re
+from typing import Annotated, Self
 
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
 from tactile_hil.config.loader import StrictModel, config_path, load_model
 
 DEFAULT_AIRCRAFT = "c172p"
+AUTO = "auto"  # with --source xplane: the file whose match: list names X-Plane's aircraft
+# An ICAO aircraft type designator (ICAO Doc 8643): a letter, then 1-3 letters or digits.
+ICAO_TYPE = re.compile(r"[A-Z][A-Z0-9]{1,3}")
+ACF_SUFFIX = ".acf"
+
+
+def check_match_entry(entry: str) -> str:
+    """One ``match:`` entry: an ICAO type code (``C172``) or an .acf file-name glob
+    (``Cessna_172*.acf``); raises ValueError saying which form it misses."""
+    if entry.lower().endswith(ACF_SUFFIX):
+        if "/" in entry or "\\" in entry:
+            raise ValueError(f"{entry!r}: a file-name pattern names the .acf file, not a folder")
+        return entry
+    if ICAO_TYPE.fullmatch(entry):
+        return entry
+    raise ValueError(
+        f"{entry!r} is neither an ICAO type code (a capital letter and 1-3 capitals or "
+        "digits, e.g. C172) nor an .acf file-name pattern (e.g. Cessna_172*.acf)"
+    )
+
+
+MatchEntry = Annotated[str, AfterValidator(check_match_entry)]
 
 
 class BankHeightLimit(StrictModel):
@@ -81,6 +104,9 @@ class AircraftConfig(StrictModel):
     """One aircraft: JSBSim model, envelope data (paper section 4.1), sim start, pilot gains."""
 
     name: str
+    # What X-Plane's loaded aircraft must be for --aircraft auto to pick this file: ICAO
+    # type codes (sim/aircraft/view/acf_ICAO) or globs on the .acf file's name.
+    match: tuple[MatchEntry, ...] = ()
     jsbsim_model: str  # a folder under jsbsim.get_default_root_dir()/aircraft
     description: str = ""
     # Speeds (indicated, kt) and load factors of the V-n diagram.

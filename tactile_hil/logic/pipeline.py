@@ -10,8 +10,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
+from tactile_hil.config.aircraft import AUTO, AircraftConfig, load_aircraft
 from tactile_hil.config.loader import blame, config_path
+from tactile_hil.config.profiles import GENERIC
 from tactile_hil.errors import ConfigError
 from tactile_hil.logic.envelope import evaluate_envelope
 from tactile_hil.logic.flc.compiled import CompiledFlc
@@ -115,10 +116,15 @@ class Pipeline:
         return no_data_frame(t_s, self.layout)
 
 
-def build_pipeline(settings: RunSettings) -> Pipeline:
-    """Load and validate every file the logic needs; raises ConfigError before any start."""
-    with blame(config_path("aircraft", settings.aircraft)):
-        aircraft = load_aircraft(settings.aircraft)
+def build_pipeline(settings: RunSettings, aircraft: AircraftConfig | None = None) -> Pipeline:
+    """Load and validate every file the logic needs; raises ConfigError before any start.
+
+    ``aircraft``: the profile ``--aircraft auto`` chose; without one, the file the settings
+    name (the generic one for ``auto`` until X-Plane has named its aircraft)."""
+    if aircraft is None:
+        name = GENERIC if settings.aircraft == AUTO else settings.aircraft
+        with blame(config_path("aircraft", name)):
+            aircraft = load_aircraft(name)
     tactor_file = config_path("tactors", settings.tactor_model)
     with blame(tactor_file):
         tactor = load_tactor_params(settings.tactor_model)
