@@ -9,8 +9,9 @@ logs everything it receives as JSON lines (``--log``).
 
 What it does not model: X-Plane's own flight model (VEHX is logged, not flown, and
 no RREF answer reflects it), RPOS/RADR and X-Plane's other UDP messages,
-network faults other than a silent stream (``--stall-after``/``--stall-for``), strings,
-and multiple aircraft. Datarefs it does not know get no answer at all.
+network faults other than a silent stream (``--stall-after``/``--stall-for``), string
+datarefs other than the aircraft's identity (``--identity``, changed every
+``--change-after`` seconds), and multiple aircraft. Datarefs it does not know get no answer at all.
 The joystick datarefs answer the scripted pilot's controls unless a DREF set them.
 """
 
@@ -42,6 +43,7 @@ from tactile_hil.sim.xplane.codec import (
     encode_dref,
     encode_rref_reply,
 )
+from tactile_hil.sim.xplane.identity import DEFAULT_IDENTITY, identity_values
 from tactile_hil.sim.xplane.versions import VersionMap, conversions, load_version_map
 
 VERSIONS = {11: 115501, 12: 121400}  # version numbers the beacon and dataref report
@@ -93,6 +95,9 @@ class FakeXPlane:
             pilot.throttle.dataref: "throttle",
         }
         self.drefs: dict[str, float] = {}  # values clients wrote with DREF
+        # The aircraft it names, in turn every --change-after seconds.
+        self.identities = [identity_values(spec) for spec in args.identity or [DEFAULT_IDENTITY]]
+        self._identity = self.identities[0]
         self.subs: dict[tuple[tuple[str, int], int], _Sub] = {}
         self.stats = DecodeStats()
         self.received = 0
@@ -142,6 +147,8 @@ class FakeXPlane:
             return self.drefs[dataref]
         if dataref == self.vmap.version_dataref:
             return float(self.version_number)
+        if dataref in self._identity:
+            return self._identity[dataref]
         state = self._state
         field = self._by_dataref.get(dataref)
         if field is not None and state is not None:
@@ -193,6 +200,9 @@ class FakeXPlane:
         while not self.flight.done and self.flight.sim_time_s < target:
             self.flight.step()
         self._state = self.flight.state(now_s)
+        if self.args.change_after:
+            turn = int((now_s - self.start_s) / self.args.change_after)
+            self._identity = self.identities[min(turn, len(self.identities) - 1)]
 
     def stalled(self, now_s: float) -> bool:
         after: float | None = self.args.stall_after
@@ -233,6 +243,12 @@ def parser() -> argparse.ArgumentParser:
         "--dref-plus", action="append", default=[], metavar="DATAREF",
         help="with --data-to, also send this dataref as a DREF+ row (Dataref Read/Write)",
     )  # fmt: skip
+    p.add_argument(
+        "--identity", action="append", default=None, metavar="ICAO|PATH[|VNE,VS,VSO,VFE,GPOS,GNEG]",
+        help="the aircraft it names (acf_ICAO, acf_relative_path, V-speeds); repeat with "
+        f"--change-after (default {DEFAULT_IDENTITY})",
+    )  # fmt: skip
+    p.add_argument("--change-after", type=float, default=None, help="next --identity every S s")
     p.add_argument("--log", default=None, help="append what it receives here, JSON lines")
     return p
 

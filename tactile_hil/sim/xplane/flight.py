@@ -20,6 +20,7 @@ from tactile_hil.sim.xplane.codec import (
     RrefReply,
     encode_rref_request,
 )
+from tactile_hil.sim.xplane.identity import RATE_HZ, Identity, IdentityReader
 from tactile_hil.sim.xplane.intake import XPlaneLinkStats
 from tactile_hil.sim.xplane.link import Subscription, XPlaneConfig, XPlaneLink
 from tactile_hil.sim.xplane.versions import VersionMap, load_version_map, major_of, map_name
@@ -28,6 +29,7 @@ log = structlog.get_logger(__name__)
 
 VERSION_INDEX = 0  # RREF index of sim/version/xplane_internal_version
 FIRST_FIELD_INDEX = 1
+IDENTITY_INDEX = 1000  # the aircraft's identity from here on, far above the fields
 DEFAULT_MAJOR = 12  # map used until the version is known (DATA mode without a beacon)
 VERSIONS = (90000, 1_000_000)  # plausible xplane_internal_version values: 9.00 to 99.x
 
@@ -36,10 +38,24 @@ class XPlaneFlight:
     """Reads X-Plane's state; ``run(publish)`` calls ``publish`` after every read of the
     socket that carried state (each datagram at X-Plane's pace; a burst once). ``clock``
     gives the daemon's monotonic time in seconds (the loop's ``time`` by default). Raises
-    ConfigError at construction for a broken map file."""
+    ConfigError at construction for a broken map file.
 
-    def __init__(self, cfg: XPlaneConfig, clock: Callable[[], float] | None = None) -> None:
+    ``identify``: also read which aircraft X-Plane flies; ``on_aircraft`` gets each new
+    one once it has settled (the first, then every change)."""
+
+    def __init__(
+        self,
+        cfg: XPlaneConfig,
+        clock: Callable[[], float] | None = None,
+        identify: bool = False,
+    ) -> None:
         self.cfg = cfg
+        self.reader = IdentityReader(IDENTITY_INDEX) if identify else None
+        self._identity_subs = (
+            [] if self.reader is None else [(i, d, RATE_HZ) for i, d in self.reader.subscriptions()]
+        )
+        self.identity: Identity | None = None
+        self.on_aircraft: Callable[[Identity], None] | None = None
         self._maps: dict[str, VersionMap] = {}
         self._fixed = cfg.version != "auto"
         self._major = int(cfg.version) if self._fixed else DEFAULT_MAJOR
@@ -67,6 +83,7 @@ class XPlaneFlight:
     def _subscriptions(self) -> Sequence[Subscription]:
         rate = self.cfg.rate_hz
         subs = [(index, dataref, rate) for index, dataref in self._asm.subscriptions]
+        subs += self._identity_subs
         if not self._fixed and self.stats.xplane_version is None:
             subs.append(self._version_subscription)
         return subs
@@ -98,11 +115,13 @@ class XPlaneFlight:
         if known is not None and not self._fixed and major_of(known) != self._major:
             self._use_version(known)
         rejected = self._asm.rejected
+        named = False
         if isinstance(pkt, RrefReply):
             for index, value in pkt.values:
                 if index == VERSION_INDEX and known is None and VERSIONS[0] <= value < VERSIONS[1]:
                     self._use_version(int(value))
             taken = self._asm.apply_rref(pkt, now_s)
+            named = self._identify(pkt, now_s)
         elif isinstance(pkt, DataPacket):  # the link hands over only this mode's kinds
             taken = self._asm.apply_data(pkt, now_s)
         elif isinstance(pkt, DrefValue):
@@ -113,7 +132,29 @@ class XPlaneFlight:
         self.stats.rejected_values += self._asm.rejected - rejected
         if taken:
             self._taken_s = now_s
-        return taken > 0
+        return taken > 0 or named
+
+    def _identify(self, pkt: RrefReply, now_s: float) -> bool:
+        """Hand the identity's pairs to the reader; True if there were any. A newly
+        settled aircraft goes to ``on_aircraft``."""
+        reader = self.reader
+        if reader is None:
+            return False
+        pairs = [(index, value) for index, value in pkt.values if reader.owns(index)]
+        rejected = reader.rejected
+        for index, value in pairs:
+            reader.apply(index, value)
+        self.stats.rejected_values += reader.rejected - rejected
+        seen = reader.settled(now_s)
+        last = self.identity
+        if seen is not None and (
+            last is None or (seen.icao, seen.acf_path) != (last.icao, last.acf_path)
+        ):
+            log.info("xplane_aircraft", icao=seen.icao, acf_path=seen.acf_path)
+            self.identity = seen
+            if self.on_aircraft is not None:
+                self.on_aircraft(seen)
+        return bool(pairs)
 
     def _on_batch(self) -> None:
         """One state per read of the socket: the newest picture of what came in it (a
