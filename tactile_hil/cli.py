@@ -28,7 +28,21 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from tactile_hil.bench.runner import main as bench_main
 
-    return bench_main(json_output=args.json, only=args.only, quick=args.quick)
+    return bench_main(
+        json_output=args.json, only=args.only, quick=args.quick, hog_cores=args.hog_cores
+    )
+
+
+def _hog_cores(text: str) -> int:
+    from tactile_hil.bench.hog import check_hog_cores
+
+    if not text.isdigit():
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}")
+    try:
+        check_hog_cores(int(text))
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+    return int(text)
 
 
 def _cmd_explain(args: argparse.Namespace) -> int:
@@ -46,6 +60,10 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     p.add_argument("--json", action="store_true")
     p.add_argument("--only", action="append", default=None, help="one group (repeatable)")
     p.add_argument("--quick", action="store_true", help="every group but the soak, fewer samples")
+    p.add_argument(
+        "--hog-cores", type=_hog_cores, default=0, metavar="N",
+        help="measure while N processes spin, one per core (default 0)",
+    )  # fmt: skip
     p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("explain", help="what every stage computes for given flight conditions")

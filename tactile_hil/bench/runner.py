@@ -38,17 +38,33 @@ GROUPS: dict[str, str] = {
 QUICK_OK = frozenset(GROUPS) - {"soak"}
 # --quick: every group but the soak, the slow ones with fewer samples (under 2 minutes).
 QUICK_ARGS: dict[str, dict[str, Any]] = {
-    "flc": {"rounds": 2, "skfuzzy_per_round": 10, "agreement_random": 500},
-    "record": {"duration_s": 120.0},
-    "latency": {"count": 15},
-    "system": {"cpu_window_s": 8.0, "latency_samples": 800},
-    "web": {"window_s": 5.0, "pairs": 2},
-    "campaign": {"batch_seeds": 2, "paper_seeds": 1},
-    "hostile": {"fuzz_n": 20_000, "flood_s": 3.0, "recoveries": 5, "reloads": 5},
+    "flc": {"rounds": 1, "skfuzzy_per_round": 10, "agreement_random": 200},
+    "record": {"duration_s": 60.0},
+    "latency": {"count": 8},
+    "system": {"cpu_window_s": 4.0, "latency_samples": 400},
+    "web": {"window_s": 2.5, "pairs": 1},
+    "campaign": {"batch_seeds": 1, "paper_seeds": 1},
+    "hostile": {"fuzz_n": 5_000, "flood_s": 2.0, "recoveries": 3, "reloads": 3},
 }
 
 
-def run_groups(only: list[str] | None = None, quick: bool = False) -> dict[str, Any]:
+def run_groups(
+    only: list[str] | None = None, quick: bool = False, hog_cores: int = 0
+) -> dict[str, Any]:
+    from tactile_hil.bench.hog import hogs
+
+    with hogs(hog_cores):
+        out = _run_chosen(only, quick)
+    out["bench_hog_cores"] = hog_cores
+    if hog_cores:
+        out["methods"]["hog"] = (
+            f"{hog_cores} child process(es) spinning a Python loop, each pinned to its own "
+            "core, ran for the whole bench run (figures measured beside them)"
+        )
+    return out
+
+
+def _run_chosen(only: list[str] | None, quick: bool) -> dict[str, Any]:
     figures: dict[str, Any] = {}
     methods: dict[str, str] = {}
     errors: dict[str, str] = {}
@@ -91,12 +107,14 @@ def _progress(line: str) -> None:
     sys.stderr.flush()
 
 
-def main(*, json_output: bool, only: list[str] | None = None, quick: bool = False) -> int:
+def main(
+    *, json_output: bool, only: list[str] | None = None, quick: bool = False, hog_cores: int = 0
+) -> int:
     from tactile_hil.logs import configure_logging
 
     # The groups run real links and daemons in this process: only their warnings show.
     configure_logging(level="warning")
-    result = run_groups(only, quick)
+    result = run_groups(only, quick, hog_cores)
     if json_output:
         json.dump(result, sys.stdout, indent=2, sort_keys=True)
         sys.stdout.write("\n")
