@@ -76,6 +76,7 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     from tactile_hil.paper.cli import add_parser as add_paper_parser
     from tactile_hil.record.cli import add_parsers as add_record_parsers
     from tactile_hil.service import cli as service_cli
+    from tactile_hil.sim.joystick.cli import add_parser as add_joystick_parser
     from tactile_hil.tactor.cli import add_parser as add_tactor_parser
     from tactile_hil.web.cli import add_parser as add_view_parser
 
@@ -85,6 +86,7 @@ def _register(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     add_tactor_parser(sub)
     add_paper_parser(sub)
     add_campaign_parser(sub)
+    add_joystick_parser(sub)
     # These two own their option parsing (main() hands them the rest of the line); they
     # are listed here for --help.
     sub.add_parser("fake-tcu", help="the emulated TCU process (pty, TCP or XBee pair)")

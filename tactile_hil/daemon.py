@@ -119,7 +119,7 @@ class Daemon:
         fixed = ("source", "tcu", "speed", "xplane_host", "xplane_port", "scenario", "web",
                  "web_rate_hz", "web_token", "xplane_mode", "xplane_bind_port",
                  "xplane_source_port", "xplane_version", "xplane_rate_hz", "tick_rate_hz",
-                 "command_rate_hz")  # fmt: skip
+                 "command_rate_hz", "pilot", "controller")  # fmt: skip
         pending = [k for k in fixed if getattr(settings, k) != getattr(self.settings, k)]
         pipeline.take_memory(self.pipeline)
         self.settings = settings

@@ -32,6 +32,10 @@ class RunSettings(StrictModel):
     # resolve_settings merges the sources): the file whose match: names X-Plane's aircraft.
     aircraft: str = DEFAULT_AIRCRAFT
     scenario: str = "paper"
+    # Who flies JSBSim: the scenario's scripted pilot, or a game controller through SDL2
+    # (mapped by config/controllers/<controller>.yaml; the scenario then only gives the start).
+    pilot: Literal["scripted", "joystick"] = "scripted"
+    controller: str = "generic"
     # Simulated seconds per wall second (JSBSim source only; X-Plane runs at its own pace).
     speed: float = Field(default=1.0, gt=0.0, le=1000.0)
     xplane_host: str = "127.0.0.1"
@@ -90,6 +94,13 @@ class RunSettings(StrictModel):
     @classmethod
     def _web_token(cls, value: str | None) -> str | None:
         check_token(value)
+        return value
+
+    @field_validator("pilot")
+    @classmethod
+    def _joystick_flies_jsbsim(cls, value: str, info: ValidationInfo) -> str:
+        if value == "joystick" and info.data.get("source") != "jsbsim":
+            raise ValueError("a joystick pilot flies JSBSim only: use source jsbsim")
         return value
 
     @field_validator("xplane_bind_port")
@@ -152,6 +163,10 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
         "(default: auto with --source xplane, else c172p)",
     )
     p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
+    p.add_argument("--pilot", choices=["scripted", "joystick"], default=None)
+    p.add_argument(
+        "--controller", default=None, help="config/controllers/NAME.yaml (default generic)"
+    )
     p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
     p.add_argument("--xplane-host", dest="xplane_host", default=None)
     p.add_argument("--xplane-port", dest="xplane_port", type=int, default=None)

@@ -131,6 +131,8 @@ class JsbsimFlight:
         self._memory = PilotMemory(throttle_int=float(fdm["fcs/throttle-cmd-norm"]))
         self._human: PilotInput | None = None
         self._last_controls = self._read_controls()
+        # The controls the trim found: what a joystick pilot's controls hold at unplugged.
+        self.trim = self._last_controls
         self._v_prev = self._velocity_ned()
         self._a_ned = (0.0, 0.0, 0.0)
         self.steps = 0

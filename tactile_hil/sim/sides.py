@@ -16,7 +16,7 @@ from __future__ import annotations
 import asyncio
 import ipaddress
 from dataclasses import asdict
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 from tactile_hil.errors import ConfigError, TransportUnavailable
 from tactile_hil.model import AircraftState, Publish
@@ -24,6 +24,9 @@ from tactile_hil.settings import RunSettings
 from tactile_hil.sim.xplane.flight import XPlaneFlight
 from tactile_hil.sim.xplane.link import XPlaneConfig, XPlaneLink
 from tactile_hil.sim.xplane.visual import XPlaneVisual
+
+if TYPE_CHECKING:
+    from tactile_hil.sim.joystick.pilot import JoystickPilot
 
 # JSBSim steps are done in bursts between yields to the loop, at most this long (wall), so
 # the TCU side keeps its 50 Hz command rate even when the sim runs 20x real time.
@@ -53,6 +56,12 @@ class JsbsimSide:
         from tactile_hil.sim.jsbsim_flight import JsbsimFlight
         from tactile_hil.sim.scenario import load_scenario
 
+        self.pilot: JoystickPilot | None = None
+        if settings.pilot == "joystick":
+            from tactile_hil.config.controllers import load_controller
+            from tactile_hil.sim.joystick.pilot import JoystickPilot
+
+            self.pilot = JoystickPilot(load_controller(settings.controller))
         self.flight = JsbsimFlight(
             load_aircraft(settings.aircraft), load_scenario(settings.scenario)
         )
@@ -61,7 +70,10 @@ class JsbsimSide:
         self._rate = 0.0
 
     async def open(self) -> None:
-        """Nothing to take: JSBSim is in this process."""
+        """JSBSim is in this process; a joystick pilot starts SDL's joystick subsystem
+        (raises TransportUnavailable if SDL cannot)."""
+        if self.pilot is not None:
+            self.pilot.start()
 
     def rate(self) -> float:
         return self._rate
@@ -73,14 +85,25 @@ class JsbsimSide:
             "steps": flight.steps,
             "done": flight.done,
             "rejected_values": flight.rejected_values,
+            **({} if self.pilot is None else {"joystick": self.pilot.status()}),
         }
 
     async def run(self, publish: Publish) -> None:
+        try:
+            await self._fly(publish)
+        finally:
+            if self.pilot is not None:
+                self.pilot.close()
+
+    async def _fly(self, publish: Publish) -> None:
         loop = asyncio.get_running_loop()
-        flight = self.flight
+        flight, pilot = self.flight, self.pilot
         t0 = loop.time()
         next_tick = 0.0
-        while not flight.done:
+        # A joystick pilot flies until stopped: the scenario only gives the start.
+        while pilot is not None or not flight.done:
+            if pilot is not None:  # one poll per burst: microseconds (sim/joystick/pilot.py)
+                flight.set_pilot_input(pilot.controls(flight.trim))
             # Simulated time the wall clock allows; never run ahead of it.
             allowed = (loop.time() - t0) * self.speed
             burst_end = loop.time() + MAX_BURST_S

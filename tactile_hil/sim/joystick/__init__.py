@@ -1,0 +1,1 @@
+"""``--pilot joystick``: a game controller flies the JSBSim model (SDL2 through pysdl2)."""
