@@ -69,6 +69,7 @@ class LiveHealth:
                 "rate_x": sim.get("rate"),
                 "states_hz": round(self._states_hz, 1),
                 "ages_ms": field_ages_ms(state, now_s),
+                "joystick": _joystick(sim.get("stats", {}).get("joystick")),
             },
             "link": _link(status.get("link")),
             "tcu": tcu_health(tel),
@@ -106,6 +107,19 @@ def _link(link: Mapping[str, Any] | None) -> dict[str, Any]:
         "reconnects": stats.get("reconnects"),
         "skipped": stats.get("skipped_periods"),
         "rx_dropped": sum(v for k, v in decoder.items() if k not in ("frames", "seq_gaps")),
+    }
+
+
+def _joystick(stick: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """The joystick pilot's state (None when the scenario's pilot flies): the page shows
+    ``warning`` in its header while the controls hold at neutral trim."""
+    if stick is None:
+        return None
+    return {
+        "connected": stick.get("connected"),
+        "device": stick.get("device"),
+        "unplugs": stick.get("unplugs"),
+        "warning": stick.get("warning"),
     }
 
 

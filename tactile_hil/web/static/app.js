@@ -275,6 +275,13 @@ function onHealth(msg) {
     ["recording", `${r.path ?? "none"}: ${r.state}${r.rows !== undefined ? ", " + r.rows + " rows" : ""}`,
       String(r.state).startsWith("failing") ? "bad" : ""],
   ];
+  const j = s.joystick;
+  if (j) rows.splice(1, 0, ["joystick", j.connected ? `${j.device}, unplugged ${j.unplugs}×` : j.warning,
+    j.connected ? "ok" : "bad"]);
+  // The header cue: a pilot flying by hand must see at once that the stick no longer flies.
+  const stick = el("stick");
+  stick.hidden = !j || j.connected;
+  stick.textContent = j && !j.connected ? `⚠ ${j.warning}` : "";
   const table = el("health-table");
   table.replaceChildren();
   for (const [name, text, cls] of rows) {
