@@ -68,8 +68,11 @@ def _enter_or_timeout(seconds: float) -> StepDone:
     lines = threading.Semaphore(0)
 
     def read() -> None:
-        while sys.stdin.readline():
-            lines.release()
+        try:
+            while sys.stdin.readline():
+                lines.release()
+        except (OSError, ValueError, AttributeError):  # stdin closed, unreadable or absent
+            return
 
     threading.Thread(target=read, daemon=True, name="calibrate-stdin").start()
     started: dict[str, float] = {}

@@ -1,0 +1,105 @@
+"""The whole daemon flown by SDL's virtual joystick, in this process (only this process sees
+the virtual device): the real fake TCU child, the recording, the control socket's status.
+The stick banks the aircraft; unplugged, status warns and the controls hold; plugged back,
+the stick flies again without a restart. The web view's part: the health it sends."""
+
+from __future__ import annotations
+
+import asyncio
+import itertools
+from pathlib import Path
+from typing import Any
+
+from faultlib import query
+from virtual_joystick import VirtualStick
+
+from tactile_hil.lifecycle import serve
+from tactile_hil.service.control import control_request
+from tactile_hil.service.runtime import RuntimePaths
+from tactile_hil.settings import resolve_settings
+from tactile_hil.web.health import LiveHealth
+
+
+async def _status() -> dict[str, Any] | None:
+    try:
+        return await control_request(RuntimePaths.resolve().control_socket, "status")
+    except Exception:  # not answering yet
+        return None
+
+
+async def _until(what: str, probe: Any, timeout_s: float = 60.0) -> dict[str, Any]:
+    loop = asyncio.get_running_loop()
+    end = loop.time() + timeout_s
+    while loop.time() < end:
+        status = await _status()
+        if status is not None and probe(status):
+            return status
+        await asyncio.sleep(0.1)
+    raise AssertionError(f"timed out waiting for {what}: {await _status()}")
+
+
+def _stick(status: dict[str, Any]) -> dict[str, Any]:
+    stick: dict[str, Any] = status["sim"]["stats"]["joystick"]
+    return stick
+
+
+def _t(status: dict[str, Any]) -> float:
+    return float(status["sim"]["t_s"] or 0.0)
+
+
+async def test_the_daemon_flies_the_stick_holds_trim_unplugged_and_resumes(
+    tmp_path: Path,
+) -> None:
+    cli = {"pilot": "joystick", "record_dir": tmp_path, "web": "off", "live": "off",
+           "speed": 2.0}  # fmt: skip
+    with VirtualStick() as stick:
+        stick.set(a0=12000, a3=-32768)  # stick right, full throttle
+        flying = asyncio.create_task(serve(lambda: resolve_settings(cli, environ={}), None))
+        try:
+            s = await _until("the stick flying", lambda s: _stick(s)["connected"] and _t(s) > 3)
+            assert _stick(s)["warning"] is None
+            stick.unplug()
+            s = await _until("the unplug", lambda s: not _stick(s)["connected"])
+            t_out = _t(s)
+            assert "unplugged: controls held at neutral trim" in _stick(s)["warning"]
+            await _until("flight on without it", lambda s: _t(s) > t_out + 3)
+            stick.plug()
+            stick.set(a0=-32768, a3=-32768)  # full left
+            s = await _until("the replug", lambda s: _stick(s)["plugs"] == 2)
+            t_back = _t(s)
+            assert _stick(s)["warning"] is None and _stick(s)["unplugs"] == 1
+            await _until("flight after it", lambda s: _t(s) > t_back + 3)
+            health = LiveHealth().build(s, None, None, 0.0)
+            assert health["sim"]["joystick"]["connected"] is True
+            await control_request(RuntimePaths.resolve().control_socket, "stop")
+            summary = await flying
+        finally:
+            if not flying.done():
+                flying.cancel()
+    assert summary.exit_reason == "stop requested"  # a joystick flight has no scripted end
+    run = next(tmp_path.glob("*.sqlite"))
+    rolls = query(run, "SELECT t_s, state_roll_deg FROM tick ORDER BY t_s")
+
+    def rolled(t0_s: float, t1_s: float) -> float:
+        """Degrees rolled right between the two times (unwrapped through +-180)."""
+        inside = [r for t, r in rolls if t0_s <= t <= t1_s]
+        return sum((b - a + 180.0) % 360.0 - 180.0 for a, b in itertools.pairwise(inside))
+
+    # Stick right: rolling right. Unplugged: the trimmed controls, the roll nearly still.
+    # Plugged back at full left: rolling left at once.
+    right = rolled(0.5, t_out)
+    held, left = rolled(t_out + 1, t_out + 3), rolled(t_back, t_back + 3)
+    assert right > 10.0 and abs(held) < 0.5 * right and left < -2 * right, (right, held, left)
+
+
+def test_the_web_health_carries_the_unplugged_warning() -> None:
+    warning = "joystick 'X' unplugged: controls held at neutral trim"
+    status = {
+        "sim": {"source": "jsbsim", "states": 3, "stats": {"joystick": {
+            "connected": False, "device": None, "unplugs": 1, "warning": warning}}},
+    }  # fmt: skip
+    health = LiveHealth().build(status, None, None, 1.0)
+    assert health["sim"]["joystick"] == {
+        "connected": False, "device": None, "unplugs": 1, "warning": warning
+    }  # fmt: skip
+    assert LiveHealth().build({"sim": {"stats": {}}}, None, None, 1.0)["sim"]["joystick"] is None
