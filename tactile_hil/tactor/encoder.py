@@ -21,8 +21,6 @@ from __future__ import annotations
 import math
 from bisect import bisect_left
 
-import numpy as np
-
 from tactile_hil.tactor.plant import TWO_PI, FloatArray
 
 DEFAULT_TIMEOUT_S = 0.1
@@ -55,13 +53,14 @@ class Encoder:
         start_us = start_s * 1e6
         step_us = step_s * 1e6
         floor = math.floor
-        # The marks at the period's ends, for all motors in three numpy calls; then only the
-        # motors that passed one.
-        marks = np.floor(theta_grid[:: len(theta_grid) - 1] * per_rad)
-        ends = marks.tolist()
-        for i in np.flatnonzero(marks[1] - marks[0]).tolist():
-            k_last = ends[1][i]
-            new = k_last - ends[0][i]
+        # The marks at the period's ends per motor (two rows to lists, float floors: cheaper
+        # than numpy calls on 16 elements); then only the motors that passed one.
+        first, final = theta_grid[0].tolist(), theta_grid[-1].tolist()
+        for i in range(len(first)):
+            k_last = floor(final[i] * per_rad)
+            new = k_last - floor(first[i] * per_rad)
+            if not new:
+                continue
             count[i] += new
             if new < 0:
                 continue
