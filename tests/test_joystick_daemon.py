@@ -11,12 +11,12 @@ from pathlib import Path
 from typing import Any
 
 from faultlib import query
-from virtual_joystick import VirtualStick
 
 from tactile_hil.lifecycle import serve
 from tactile_hil.service.control import control_request
 from tactile_hil.service.runtime import RuntimePaths
 from tactile_hil.settings import resolve_settings
+from tactile_hil.sim.joystick.virtual import VirtualStick
 from tactile_hil.web.health import LiveHealth
 
 

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 import structlog
-from virtual_joystick import NAME, VirtualStick
 
 from tactile_hil.cli import main
 from tactile_hil.config.aircraft import load_aircraft
@@ -18,6 +17,7 @@ from tactile_hil.sim.joystick.calibration import calibrate
 from tactile_hil.sim.joystick.commands import record_steps
 from tactile_hil.sim.joystick.mapping import pilot_input
 from tactile_hil.sim.joystick.pilot import JoystickPilot
+from tactile_hil.sim.joystick.virtual import NAME, VirtualStick
 from tactile_hil.sim.jsbsim_flight import JsbsimFlight
 from tactile_hil.sim.scenario import load_scenario
 
@@ -147,3 +147,22 @@ def test_calibrate_without_movement_times_out_and_writes_nothing(
 def test_calibrate_without_a_device_says_so(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["joystick", "calibrate", "--out", "x.yaml", "--device", "7"]) == 1
     assert "cannot open joystick 7" in capsys.readouterr().err
+
+
+def test_a_run_started_without_a_controller_holds_trim_then_takes_it(
+    flight: JsbsimFlight,
+) -> None:
+    with VirtualStick() as stick:
+        stick.unplug()  # SDL running, no device
+        pilot = JoystickPilot(load_controller())
+        pilot.start()
+        try:
+            _fly(flight, pilot)
+            assert _surfaces(flight)[3] == pytest.approx(flight.trim.throttle)
+            assert pilot.stats.warning == "no joystick matching any: controls held at neutral trim"
+            stick.plug()
+            stick.set(a3=-32768)
+            _fly(flight, pilot)
+            assert pilot.stats.connected and _surfaces(flight)[3] == 1.0
+        finally:
+            pilot.close()

@@ -34,6 +34,7 @@ GROUPS: dict[str, str] = {
     "hostile": "tactile_hil.bench.hostile",
     "soak": "tactile_hil.bench.soak",
     "campaign": "tactile_hil.bench.campaign",
+    "joystick": "tactile_hil.bench.joystick",
 }
 QUICK_OK = frozenset(GROUPS) - {"soak"}
 # --quick: every group but the soak, the slow ones with fewer samples (under 2 minutes).

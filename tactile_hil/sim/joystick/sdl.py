@@ -20,7 +20,7 @@ from tactile_hil.errors import TransportUnavailable
 with warnings.catch_warnings():
     # pysdl2 announces that it found the pysdl2-dll binaries, which is what we want.
     warnings.simplefilter("ignore", UserWarning)
-    import sdl2
+    import sdl2 as sdl2  # re-exported: virtual.py uses the module imported quietly here
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,9 +1,9 @@
-"""SDL's own virtual joystick, in the test's process: no hardware, no window.
+"""SDL's own virtual joystick, for the tests and the benchmark: no hardware, no window.
 
-Only SDL's joystick subsystem is started (tactile_hil.sim.joystick.sdl), so it runs
-headless; the device is as real to SDL as a USB one (its axes are read, and attaching or
-detaching it sends SDL_JOYDEVICEADDED / SDL_JOYDEVICEREMOVED), but only this process
-sees it, so a test flies the daemon in-process to use it.
+Only SDL's joystick subsystem is started (sdl.py), so it runs headless; the device is as
+real to SDL as a USB one (its axes are read, and attaching or detaching it sends
+SDL_JOYDEVICEADDED / SDL_JOYDEVICEREMOVED), but only the process that made it sees it, so
+a test that flies the daemon with it runs the daemon in-process.
 """
 
 from __future__ import annotations
@@ -11,9 +11,10 @@ from __future__ import annotations
 import ctypes
 from contextlib import ExitStack
 from types import TracebackType
+from typing import Any
 
-from tactile_hil.sim.joystick import sdl as project_sdl
-from tactile_hil.sim.joystick.sdl import sdl2
+from tactile_hil.errors import TransportUnavailable
+from tactile_hil.sim.joystick.sdl import error, joystick_subsystem, sdl2
 
 NAME = b"tactile-hil test stick"
 
@@ -24,12 +25,11 @@ class VirtualStick:
     def __init__(self, axes: int = 4, name: bytes = NAME) -> None:
         self.axes = axes
         self.name = name
-        self._handle = None
-        self._index = -1
+        self._handle: Any = None
         self._sdl = ExitStack()
 
     def __enter__(self) -> VirtualStick:
-        self._sdl.enter_context(project_sdl.joystick_subsystem())
+        self._sdl.enter_context(joystick_subsystem())
         self.plug()
         return self
 
@@ -44,10 +44,10 @@ class VirtualStick:
         desc.naxes, desc.nbuttons, desc.nhats = self.axes, 2, 0
         desc.vendor_id, desc.product_id = 0x1209, 0x0001
         desc.name = self.name
-        self._index = sdl2.SDL_JoystickAttachVirtualEx(ctypes.byref(desc))
-        assert self._index >= 0, project_sdl.error()
-        self._handle = sdl2.SDL_JoystickOpen(self._index)
-        assert self._handle, project_sdl.error()
+        index = sdl2.SDL_JoystickAttachVirtualEx(ctypes.byref(desc))
+        self._handle = sdl2.SDL_JoystickOpen(index) if index >= 0 else None
+        if not self._handle:
+            raise TransportUnavailable(f"SDL virtual joystick: {error()}")
 
     def unplug(self) -> None:
         if self._handle is None:
@@ -59,11 +59,11 @@ class VirtualStick:
             i for i in range(sdl2.SDL_NumJoysticks())
             if sdl2.SDL_JoystickGetDeviceInstanceID(i) == instance
         )  # fmt: skip
-        assert sdl2.SDL_JoystickDetachVirtual(index) == 0, project_sdl.error()
+        if sdl2.SDL_JoystickDetachVirtual(index) != 0:
+            raise TransportUnavailable(f"SDL virtual joystick: {error()}")
 
     def set(self, **counts: int) -> None:
         """Move axes: ``set(a0=12000, a3=-32768)`` (raw SDL counts)."""
-        assert self._handle is not None, "unplugged"
         for key, value in counts.items():
-            ok = sdl2.SDL_JoystickSetVirtualAxis(self._handle, int(key[1:]), value)
-            assert ok == 0, project_sdl.error()
+            if sdl2.SDL_JoystickSetVirtualAxis(self._handle, int(key[1:]), value) != 0:
+                raise TransportUnavailable(f"SDL virtual joystick: {error()}")
