@@ -21,6 +21,7 @@ from typing import Any
 
 import structlog
 
+from tactile_hil.config.profiles import AircraftChoice
 from tactile_hil.logic.gate import TickGate
 from tactile_hil.logic.pipeline import Pipeline
 from tactile_hil.model import AircraftState, Cue, Telemetry, TickRecord
@@ -89,9 +90,12 @@ class Daemon:
         sim: SimSide,
         recorder: Recorder | None = None,
         notifier: Notifier | None = None,
+        aircraft: AircraftChoice | None = None,
     ) -> None:
         self.settings = settings
         self.pipeline = pipeline
+        # The profile flown and why (``--aircraft auto`` changes it as X-Plane's does).
+        self.aircraft = aircraft or AircraftChoice(pipeline.aircraft, "configured")
         self.sim = sim
         self.recorder = recorder
         self.notifier = notifier or Notifier(None, None)
@@ -110,7 +114,9 @@ class Daemon:
         self._speedup = 1.0 if settings.source == "xplane" else settings.speed
         self.gate = tick_gate(settings, self._speedup)
 
-    def reload(self, settings: RunSettings, pipeline: Pipeline) -> list[str]:
+    def reload(
+        self, settings: RunSettings, pipeline: Pipeline, aircraft: AircraftChoice | None = None
+    ) -> list[str]:
         """Swap in a new configuration without touching the TCU link.
 
         Returns the settings that changed but only take effect at the next start (the
@@ -121,13 +127,32 @@ class Daemon:
                  "xplane_source_port", "xplane_version", "xplane_rate_hz", "tick_rate_hz",
                  "command_rate_hz", "pilot", "controller")  # fmt: skip
         pending = [k for k in fixed if getattr(settings, k) != getattr(self.settings, k)]
-        pipeline.take_memory(self.pipeline)
         self.settings = settings
-        self.pipeline = pipeline
+        self.switch_aircraft(pipeline, aircraft or AircraftChoice(pipeline.aircraft, "configured"))
         self.gate = tick_gate(settings, self._speedup, like=self.gate)
         if self.recorder is not None:
             self.recorder.record_event(self._sim_time(), "config_reloaded", {"pending": pending})
         return pending
+
+    def switch_aircraft(self, pipeline: Pipeline, aircraft: AircraftChoice) -> None:
+        """Fly ``pipeline`` (built for ``aircraft``) from the next tick on; a change of
+        profile is logged and recorded, with its warnings and alerts."""
+        pipeline.take_memory(self.pipeline)
+        self.pipeline = pipeline
+        was, self.aircraft = self.aircraft, aircraft
+        if aircraft.summary() == was.summary():
+            return
+        info = {**aircraft.summary(), "was": was.aircraft.name}
+        log.info("aircraft_changed", **info)
+        for warning in aircraft.warnings:
+            log.warning("aircraft_warning", warning=warning)
+        for alert in aircraft.alerts:
+            log.error("aircraft_alert", alert=alert)
+        if self.recorder is not None:
+            t = self._sim_time()
+            self.recorder.record_event(t, "aircraft_changed", info)
+            if aircraft.alerts:
+                self.recorder.record_event(t, "aircraft_alert", {"alerts": list(aircraft.alerts)})
 
     def status(self) -> dict[str, object]:
         """What ``tactile-hil status`` shows (built by tactile_hil.service.status)."""

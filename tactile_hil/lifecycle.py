@@ -25,10 +25,10 @@ from tactile_hil.record.recorder import Recorder, run_path
 from tactile_hil.service.control import ControlServer, Handler
 from tactile_hil.service.liveview import LIVE_PERIOD_S, draw_forever
 from tactile_hil.service.notify import Notifier
-from tactile_hil.service.reload import Reloader, SettingsLoader
+from tactile_hil.service.reload import Reloader, SettingsLoader, choose
 from tactile_hil.service.runtime import PidFile, RuntimePaths, default_state_dir
 from tactile_hil.settings import RunSettings
-from tactile_hil.sim.sides import build_sim_side
+from tactile_hil.sim.sides import XPlaneSide, build_sim_side
 from tactile_hil.tcu.keeper import ChildKeeper
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.specs import TcuProcess, open_tcu
@@ -75,7 +75,8 @@ async def serve(load: SettingsLoader, live: TextIO | None) -> Summary:
 
 async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) -> Summary:
     settings = load()
-    pipeline = build_pipeline(settings)
+    aircraft = choose(settings, None)
+    pipeline = build_pipeline(settings, aircraft.aircraft)
     with blame("run settings"):
         sim = build_sim_side(settings)
     paths = RuntimePaths.resolve().ensure()
@@ -90,7 +91,7 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
             recorder.discard()
             raise
         try:
-            daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env())
+            daemon = Daemon(settings, pipeline, sim, recorder, Notifier.from_env(), aircraft)
             link = TcuLink(
                 tcu.endpoint,
                 command_rate_hz=settings.command_rate_hz,
@@ -99,6 +100,8 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
             )
             keeper = keep_child(tcu, link)
             reloader = Reloader(daemon, load)
+            if isinstance(sim, XPlaneSide):  # --aircraft auto: X-Plane names it
+                sim.flight.on_aircraft = reloader.aircraft_seen
 
             loop = asyncio.get_running_loop()
             loop.add_signal_handler(signal.SIGHUP, reloader.request)

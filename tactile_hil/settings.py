@@ -85,6 +85,13 @@ class RunSettings(StrictModel):
             raise ValueError("auto needs source xplane: X-Plane names the aircraft it flies")
         return value
 
+    @field_validator("xplane_mode")
+    @classmethod
+    def _auto_needs_rref(cls, mode: str, info: ValidationInfo) -> str:
+        if mode == "data" and info.data.get("aircraft") == AUTO:
+            raise ValueError("DATA output does not name the aircraft: name it with aircraft")
+        return mode
+
     @field_validator("tcu")
     @classmethod
     def _tcu_spec(cls, value: str) -> str:
@@ -134,7 +141,11 @@ def resolve_settings(
         file_values = load_model(config_file, RunSettings).model_dump(exclude_unset=True)
     env_values = _from_env(os.environ if environ is None else environ)
     merged = {**file_values, **env_values, **{k: v for k, v in cli.items() if v is not None}}
-    if "aircraft" not in merged and merged.get("source") == "xplane":
+    if (
+        "aircraft" not in merged
+        and merged.get("source") == "xplane"
+        and merged.get("xplane_mode") != "data"
+    ):
         merged["aircraft"] = AUTO  # X-Plane names its aircraft; JSBSim's default is c172p
     try:
         return RunSettings.model_validate(merged)

@@ -61,13 +61,20 @@ class AircraftChoice:
 
     def summary(self) -> dict[str, object]:
         """For ``status``, the recording's events and the web view."""
+        a = self.aircraft
         return {
-            "name": self.aircraft.name,
+            "name": a.name,
             "how": self.how,
             "icao": self.icao,
             "acf_file": self.acf_file,
             "warnings": list(self.warnings),
             "alerts": list(self.alerts),
+            "limits": {
+                "vne_kt": a.vne_kt,
+                "vs_kt": a.vs_kt,
+                "n_pos_g": a.n_pos_g,
+                "n_neg_g": a.n_neg_g,
+            },
         }
 
 

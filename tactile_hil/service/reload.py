@@ -10,19 +10,27 @@ of the stream, so no sim_stale/sim_fresh pair is recorded for it.
 
 Whatever goes wrong while building, the old configuration stays and the reason is kept
 in one line for ``status`` (``reload_error``).
+
+``--aircraft auto``: when X-Plane names another aircraft, the same path builds the
+pipeline for its profile (the settings stay as they are) and swaps it in; a reload
+chooses again for the aircraft X-Plane last named, so edited ``match:`` lists count.
 """
 
 from __future__ import annotations
 
 import asyncio
-from collections.abc import Callable
+from collections.abc import Callable, Coroutine
 from typing import TYPE_CHECKING, Any
 
 import structlog
 
+from tactile_hil.config.aircraft import AUTO, load_aircraft
+from tactile_hil.config.loader import blame, config_path
+from tactile_hil.config.profiles import GENERIC, AircraftChoice, choose_aircraft, load_fleet
 from tactile_hil.errors import ConfigError
 from tactile_hil.logic.pipeline import Pipeline, build_pipeline
 from tactile_hil.settings import RunSettings
+from tactile_hil.sim.xplane.identity import Identity
 
 if TYPE_CHECKING:  # the daemon is above the service modules: a type only
     from tactile_hil.daemon import Daemon
@@ -32,9 +40,28 @@ log = structlog.get_logger("tactile_hil.reload")
 SettingsLoader = Callable[[], RunSettings]
 
 
-def _build(load: SettingsLoader) -> tuple[RunSettings, Pipeline]:
+WAITING = "waiting for X-Plane to name its aircraft: generic profile meanwhile"
+
+
+def choose(settings: RunSettings, identity: Identity | None) -> AircraftChoice:
+    """The profile to fly: the named file, else (auto) the one X-Plane's aircraft
+    matches, or the fallback. Raises ConfigError for a broken aircraft file."""
+    if settings.aircraft != AUTO:
+        with blame(config_path("aircraft", settings.aircraft)):
+            return AircraftChoice(load_aircraft(settings.aircraft), "configured")
+    generic = load_aircraft(GENERIC)
+    if identity is None:
+        return AircraftChoice(generic, "identifying", warnings=(WAITING,))
+    fleet = load_fleet()
+    return choose_aircraft(fleet, generic, identity.icao, identity.acf_path, identity.limits)
+
+
+def _build(
+    load: SettingsLoader, identity: Identity | None
+) -> tuple[RunSettings, Pipeline, AircraftChoice]:
     settings = load()
-    return settings, build_pipeline(settings)
+    choice = choose(settings, identity)
+    return settings, build_pipeline(settings, choice.aircraft), choice
 
 
 def one_line(exc: BaseException) -> str:
@@ -53,18 +80,35 @@ class Reloader:
         self.last_error: str | None = None
         self._lock = asyncio.Lock()  # one reload at a time, in the order asked
         self._tasks: set[asyncio.Task[dict[str, Any]]] = set()
+        self.identity: Identity | None = None  # the aircraft X-Plane named last
+
+    def aircraft_seen(self, identity: Identity) -> None:
+        """X-Plane names another aircraft (called on the loop): switch profile."""
+        self.identity = identity
+        self._spawn(self.switch(), "aircraft")
+
+    async def switch(self) -> dict[str, Any]:
+        """Build the profile for the aircraft X-Plane named last, with the settings in use."""
+        return await self._swap(lambda: self.daemon.settings, reload=False)
 
     def request(self) -> None:
         """Start a reload from a signal handler (which cannot await it)."""
-        task = asyncio.get_running_loop().create_task(self.reload(), name="reload")
+        self._spawn(self.reload(), "reload")
+
+    def _spawn(self, job: Coroutine[Any, Any, dict[str, Any]], name: str) -> None:
+        task = asyncio.get_running_loop().create_task(job, name=name)
         self._tasks.add(task)
         task.add_done_callback(self._tasks.discard)
 
     async def reload(self) -> dict[str, Any]:
+        """Re-read every file; keep the old configuration on any error."""
+        return await self._swap(self.load, reload=True)
+
+    async def _swap(self, load: SettingsLoader, reload: bool) -> dict[str, Any]:
         async with self._lock:
             self.daemon.notifier.reloading()
             try:
-                settings, pipeline = await asyncio.to_thread(_build, self.load)
+                built = await asyncio.to_thread(_build, load, self.identity)
             except Exception as exc:  # the designed path for any mistake: keep the old
                 self.last_error = one_line(exc)
                 if isinstance(exc, ConfigError):
@@ -75,6 +119,10 @@ class Reloader:
             finally:
                 self.daemon.notifier.ready()
             self.last_error = None
-            pending = self.daemon.reload(settings, pipeline)
+            settings, pipeline, choice = built
+            if not reload:
+                self.daemon.switch_aircraft(pipeline, choice)
+                return {"reloaded": False, "aircraft": choice.summary()}
+            pending = self.daemon.reload(settings, pipeline, choice)
             log.info("reloaded", needs_restart=pending)
             return {"reloaded": True, "needs_restart": pending}

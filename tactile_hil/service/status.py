@@ -18,6 +18,7 @@ def daemon_status(daemon: Daemon, now_s: float) -> dict[str, object]:
         "pid": os.getpid(),
         "uptime_s": round(now_s - daemon.started_s, 1),
         "settings": settings.model_dump(mode="json"),
+        "aircraft": daemon.aircraft.summary(),
         "sim": {
             "source": settings.source,
             "rate": round(daemon.sim.rate(), 2),

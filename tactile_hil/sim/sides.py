@@ -18,6 +18,7 @@ import ipaddress
 from dataclasses import asdict
 from typing import TYPE_CHECKING, Any, Protocol
 
+from tactile_hil.config.aircraft import AUTO
 from tactile_hil.errors import ConfigError, TransportUnavailable
 from tactile_hil.model import AircraftState, Publish
 from tactile_hil.settings import RunSettings
@@ -161,7 +162,8 @@ class XPlaneSide:
     """Mode ``xplane``: the daemon's clock stamps every field."""
 
     def __init__(self, settings: RunSettings) -> None:
-        self.flight = XPlaneFlight(xplane_config(settings))
+        auto = settings.aircraft == AUTO  # then X-Plane names the aircraft
+        self.flight = XPlaneFlight(xplane_config(settings), identify=auto)
 
     async def open(self) -> None:
         await open_link(self.flight.link)

@@ -1,7 +1,7 @@
 """The health panel's content, from the daemon's status (live) or a recording; pure.
 
 Time is passed in. One shape for both (docs/web.md): ``sim``, ``link``, ``tcu``, ``rec``,
-``logic``; a value a recording does not hold is ``null``.
+``logic``, ``aircraft``; a value a recording does not hold is ``null``.
 """
 
 from __future__ import annotations
@@ -75,6 +75,7 @@ class LiveHealth:
             "tcu": tcu_health(tel),
             "rec": self._recording(status.get("recording"), now_s),
             "logic": _logic(status.get("logic", {})),
+            "aircraft": status.get("aircraft"),  # the profile flown and why
         }
 
     def _recording(self, rec: Mapping[str, Any] | None, now_s: float) -> dict[str, Any]:

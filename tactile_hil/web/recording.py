@@ -103,6 +103,7 @@ class Recording:
         j = self._telemetry_index(i)
         tel = self.telemetry
         links = [e for e in self.events if e.kind.startswith("link_") and e.t_s <= t]
+        flown = [e.detail for e in self.events if e.kind == "aircraft_changed" and e.t_s <= t]
         config = self.info.config if isinstance(self.info.config, dict) else {}
         return {
             "sim": {
@@ -128,6 +129,7 @@ class Recording:
             },
             "rec": {"path": str(self.path), "state": "recorded", "rows": self.ticks},
             "logic": {"ticks": i + 1, "no_data_ticks": None, "alerts": None},
+            "aircraft": flown[-1] if flown else None,
         }
 
     def timeline(self) -> dict[str, Any]:

@@ -11,7 +11,8 @@ What it does not model: X-Plane's own flight model (VEHX is logged, not flown, a
 no RREF answer reflects it), RPOS/RADR and X-Plane's other UDP messages,
 network faults other than a silent stream (``--stall-after``/``--stall-for``), string
 datarefs other than the aircraft's identity (``--identity``, changed every
-``--change-after`` seconds), and multiple aircraft. Datarefs it does not know get no answer at all.
+``--change-after`` seconds from the first subscription), and multiple aircraft.
+Datarefs it does not know get no answer at all.
 The joystick datarefs answer the scripted pilot's controls unless a DREF set them.
 """
 
@@ -98,6 +99,7 @@ class FakeXPlane:
         # The aircraft it names, in turn every --change-after seconds.
         self.identities = [identity_values(spec) for spec in args.identity or [DEFAULT_IDENTITY]]
         self._identity = self.identities[0]
+        self._first_sub_s: float | None = None  # the pilot changes aircraft from then on
         self.subs: dict[tuple[tuple[str, int], int], _Sub] = {}
         self.stats = DecodeStats()
         self.received = 0
@@ -118,6 +120,7 @@ class FakeXPlane:
                 self.subs.pop(key, None)
             else:
                 self.subs[key] = _Sub(value.dataref, 1.0 / value.freq_hz, now_s)
+                self._first_sub_s = now_s if self._first_sub_s is None else self._first_sub_s
             entry |= {"kind": "RREF", "freq_hz": value.freq_hz, "index": value.index}
             entry["dataref"] = value.dataref
         elif isinstance(value, DrefValue):
@@ -200,8 +203,8 @@ class FakeXPlane:
         while not self.flight.done and self.flight.sim_time_s < target:
             self.flight.step()
         self._state = self.flight.state(now_s)
-        if self.args.change_after:
-            turn = int((now_s - self.start_s) / self.args.change_after)
+        if self.args.change_after and self._first_sub_s is not None:
+            turn = int((now_s - self._first_sub_s) / self.args.change_after)
             self._identity = self.identities[min(turn, len(self.identities) - 1)]
 
     def stalled(self, now_s: float) -> bool:
@@ -248,7 +251,12 @@ def parser() -> argparse.ArgumentParser:
         help="the aircraft it names (acf_ICAO, acf_relative_path, V-speeds); repeat with "
         f"--change-after (default {DEFAULT_IDENTITY})",
     )  # fmt: skip
-    p.add_argument("--change-after", type=float, default=None, help="next --identity every S s")
+    p.add_argument(
+        "--change-after",
+        type=float,
+        default=None,
+        help="next --identity every S s from the first subscription",
+    )
     p.add_argument("--log", default=None, help="append what it receives here, JSON lines")
     return p
 

@@ -257,6 +257,17 @@ function yesNo(v, goodWhen) {
   return [v ? "yes" : "no", v === goodWhen ? "ok" : "bad"];
 }
 
+// The profile flown, how it was chosen (--aircraft auto), and what is wrong with it.
+function aircraftRows(a) {
+  if (!a) return [["aircraft", "—"]];
+  const named = [a.icao && `ICAO ${a.icao}`, a.acf_file].filter(Boolean).join(", ");
+  const rows = [["aircraft", `${a.name} (${a.how}${named ? ": " + named : ""})`,
+    a.alerts.length ? "bad" : a.warnings.length ? "warn" : "ok"]];
+  for (const w of a.warnings) rows.push(["aircraft warning", w, "warn"]);
+  for (const x of a.alerts) rows.push(["aircraft ALERT", x, "bad"]);
+  return rows;
+}
+
 function onHealth(msg) {
   const s = msg.sim, l = msg.link, t = msg.tcu, r = msg.rec, w = msg.web;
   const stale = new Set(s.stale || []);
@@ -274,6 +285,7 @@ function onHealth(msg) {
     ["TCU tripped", ...yesNo(t.tripped, false)],
     ["recording", `${r.path ?? "none"}: ${r.state}${r.rows !== undefined ? ", " + r.rows + " rows" : ""}`,
       String(r.state).startsWith("failing") ? "bad" : ""],
+    ...aircraftRows(msg.aircraft),
   ];
   const j = s.joystick;
   if (j) rows.splice(1, 0, ["joystick", j.connected ? `${j.device}, unplugged ${j.unplugs}×` : j.warning,
