@@ -1,7 +1,8 @@
 """The whole daemon flown by SDL's virtual joystick, in this process (only this process sees
 the virtual device): the real fake TCU child, the recording, the control socket's status.
 The stick banks the aircraft; unplugged, status warns and the controls hold; plugged back,
-the stick flies again without a restart. The web view's part: the health it sends."""
+the stick flies again without a restart. The web view: the health it sends, and the cue a
+real browser (headless chromium) shows while the stick is unplugged."""
 
 from __future__ import annotations
 
@@ -13,11 +14,15 @@ from typing import Any
 from faultlib import query
 
 from tactile_hil.lifecycle import serve
+from tactile_hil.service.cli import joystick_line
 from tactile_hil.service.control import control_request
 from tactile_hil.service.runtime import RuntimePaths
 from tactile_hil.settings import resolve_settings
 from tactile_hil.sim.joystick.virtual import VirtualStick
+from tactile_hil.web.browser import headless_chromium, wait_for
 from tactile_hil.web.health import LiveHealth
+
+BADGE_JS = "const b = document.getElementById('stick'); return !b.hidden && b.textContent;"
 
 
 async def _status() -> dict[str, Any] | None:
@@ -62,6 +67,7 @@ async def test_the_daemon_flies_the_stick_holds_trim_unplugged_and_resumes(
             s = await _until("the unplug", lambda s: not _stick(s)["connected"])
             t_out = _t(s)
             assert "unplugged: controls held at neutral trim" in _stick(s)["warning"]
+            assert "unplugged: controls held" in str(joystick_line(s["sim"]))
             await _until("flight on without it", lambda s: _t(s) > t_out + 3)
             stick.plug()
             stick.set(a0=-32768, a3=-32768)  # full left
@@ -74,8 +80,8 @@ async def test_the_daemon_flies_the_stick_holds_trim_unplugged_and_resumes(
             await control_request(RuntimePaths.resolve().control_socket, "stop")
             summary = await flying
         finally:
-            if not flying.done():
-                flying.cancel()
+            flying.cancel()
+            await asyncio.gather(flying, return_exceptions=True)
     assert summary.exit_reason == "stop requested"  # a joystick flight has no scripted end
     run = next(tmp_path.glob("*.sqlite"))
     rolls = query(run, "SELECT t_s, state_roll_deg FROM tick ORDER BY t_s")
@@ -90,6 +96,29 @@ async def test_the_daemon_flies_the_stick_holds_trim_unplugged_and_resumes(
     right = rolled(0.5, t_out)
     held, left = rolled(t_out + 1, t_out + 3), rolled(t_back, t_back + 3)
     assert right > 10.0 and abs(held) < 0.5 * right and left < -2 * right, (right, held, left)
+
+
+async def test_the_page_shows_the_unplugged_cue_and_clears_it_on_replug(tmp_path: Path) -> None:
+    cli = {"pilot": "joystick", "record_dir": tmp_path, "web": "127.0.0.1:0", "live": "off"}
+    with VirtualStick() as stick, headless_chromium() as page:
+        flying = asyncio.create_task(serve(lambda: resolve_settings(cli, environ={}), None))
+        try:
+            s = await _until("the web view", lambda s: s["web"] and _stick(s)["connected"])
+            await asyncio.to_thread(page.get, s["web"]["url"])
+            row = "return document.getElementById('health-table').textContent"
+            health = await asyncio.to_thread(wait_for, page, row + ".includes('joystick')")
+            assert health and not await asyncio.to_thread(page.execute_script, BADGE_JS)
+            stick.unplug()
+            text = await asyncio.to_thread(wait_for, page, BADGE_JS)
+            assert "unplugged: controls held at neutral trim" in text
+            stick.plug()
+            gone = "return document.getElementById('stick').hidden"
+            assert await asyncio.to_thread(wait_for, page, gone)
+            await control_request(RuntimePaths.resolve().control_socket, "stop")
+            await flying
+        finally:
+            flying.cancel()
+            await asyncio.gather(flying, return_exceptions=True)
 
 
 def test_the_web_health_carries_the_unplugged_warning() -> None:

@@ -117,6 +117,16 @@ def _request(command: str) -> dict[str, Any] | None:
         return None
 
 
+def joystick_line(sim: dict[str, Any]) -> str | None:
+    """The status line of a joystick pilot (None for the scripted one)."""
+    stick = sim.get("stats", {}).get("joystick")
+    if not stick:
+        return None
+    if stick["connected"]:
+        return f"  joystick: {stick['device']} (unplugged {stick['unplugs']}x so far)"
+    return f"  joystick: {stick['warning']}"
+
+
 def status(as_json: bool) -> int:
     result = _request("status")
     if result is None:
@@ -130,6 +140,9 @@ def status(as_json: bool) -> int:
     rec = result.get("recording", {})
     print(f"tactile-hil running (pid {result['pid']}), up {result['uptime_s']:.0f} s")
     print(f"  sim:   {sim['source']} x{sim['rate']}  t={sim['t_s']} s  fresh={sim['fresh']}")
+    stick = joystick_line(sim)
+    if stick:
+        print(stick)
     print(f"  logic: {logic['ticks']} ticks, cue {logic['cue']}, binding {logic['binding_limit']}")
     if link:
         stats = link["stats"]
