@@ -109,7 +109,9 @@ async def _serve(load: SettingsLoader, live: TextIO | None, early: list[str]) ->
                 loop.add_signal_handler(sig, daemon.request_stop, sig.name)
             if early:
                 daemon.request_stop(early[0])
-            web_view = live_web(settings, daemon, pipeline.layout, pipeline.aircraft, sys.stdout)
+            web_view = live_web(
+                settings, daemon, pipeline.layout, lambda: daemon.pipeline.aircraft, sys.stdout
+            )
             async with web_view as web:
                 handlers = _handlers(daemon, reloader, web, keeper)
                 async with ControlServer(paths.control_socket, handlers):

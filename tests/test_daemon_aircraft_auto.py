@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from faultlib import Daemon, query, rig, wait_until
+from faultlib import Daemon, cli, query, rig, wait_until
 
 C172 = "C172|Aircraft/Laminar Research/Cessna 172 SP/Cessna_172SP.acf|158,48,40,85,3.8,-1.52"
 # acf_Vs, acf_Gpos and acf_Gneg left empty: the fallback alerts for each.
@@ -40,6 +40,9 @@ def test_auto_picks_the_matching_file_then_switches_to_the_fallback(tmp_path: Pa
         status = daemon.status()
         assert status is not None and status["settings"]["aircraft"] == "auto"
         assert status["sim"]["stats"]["rejected_values"] == 0
+        shown = cli("status").stdout  # what a user reads
+        assert "aircraft: generic (X-Plane) (fallback: B738, b738.acf)" in shown
+        assert "warning: no aircraft file matches" in shown and "ALERT: X-Plane reports no" in shown
         assert daemon.stop() == 0
         recording = daemon.recording()
     assert fallback["name"] == "generic (X-Plane)" and fallback["icao"] == "B738"

@@ -17,7 +17,7 @@ import aiohttp
 import pytest
 from webticks import flight, record
 
-from tactile_hil.config.aircraft import load_aircraft
+from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
 from tactile_hil.logic.layout import load_layout
 from tactile_hil.model import Telemetry, TickRecord
 from tactile_hil.web.live import LiveSession
@@ -52,13 +52,16 @@ class Feed:
 
 
 @contextlib.asynccontextmanager
-async def live(rate_hz: float = 50.0, **config: Any) -> AsyncIterator[tuple[WebServer, Feed]]:
-    """A live view at ``rate_hz`` of a feed with a new tick as often (50 Hz: the daemon's)."""
+async def live(
+    rate_hz: float = 50.0, flown: list[AircraftConfig] | None = None, **config: Any
+) -> AsyncIterator[tuple[WebServer, Feed]]:
+    """A live view at ``rate_hz`` of a feed with a new tick as often (50 Hz: the daemon's);
+    the profile flown is the last of ``flown`` (c172p)."""
     loop = asyncio.get_running_loop()
     feed, stats = Feed(1.0 / rate_hz), WebStats()
-    aircraft = load_aircraft("c172p")
+    profiles = flown or [load_aircraft("c172p")]
     session = LiveSession(
-        feed, load_layout(), aircraft, rate_hz, "test", loop.time, lambda: asdict(stats)
+        feed, load_layout(), lambda: profiles[-1], rate_hz, "test", loop.time, lambda: asdict(stats)
     )
     server = WebServer(WebConfig("127.0.0.1", 0, rate_hz, **config), session, stats)
     tasks = [asyncio.create_task(feed.fly()), asyncio.create_task(session.run())]
@@ -257,3 +260,19 @@ async def test_a_recording_serves_seek_play_and_pause_per_browser(tmp_path: Path
                     pass
             assert ws.close_code == 1008
         assert server.stats.bad_messages == 1
+
+
+async def test_a_new_profile_sends_a_new_hello_with_its_vn_diagram() -> None:
+    flown = [load_aircraft("c172p")]
+    async with (
+        live(flown=flown) as (server, _),
+        aiohttp.ClientSession() as http,
+        http.ws_connect(_base(server) + "/ws") as ws,
+    ):
+        first = (await _messages(ws, 1))[0]
+        assert first["k"] == "hello" and first["vn"]["ias_kt"][-1] == 158.0  # V_NE
+        flown.append(load_aircraft("f16"))  # the pilot loaded another aircraft
+        async with asyncio.timeout(5.0):
+            while (msg := json.loads(await ws.receive_str()))["k"] != "hello":
+                pass
+    assert msg["vn"]["ias_kt"][-1] == 800.0 and max(msg["vn"]["n_max_g"]) == 9.0

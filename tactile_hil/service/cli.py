@@ -144,6 +144,13 @@ def status(as_json: bool) -> int:
     if stick:
         print(stick)
     print(f"  logic: {logic['ticks']} ticks, cue {logic['cue']}, binding {logic['binding_limit']}")
+    flown = result.get("aircraft") or {}
+    named = ", ".join(x for x in (flown.get("icao"), flown.get("acf_file")) if x)
+    print(f"  aircraft: {flown.get('name')} ({flown.get('how')}{': ' + named if named else ''})")
+    for warning in flown.get("warnings", []):
+        print(f"    warning: {warning}")
+    for alert in flown.get("alerts", []):
+        print(f"    ALERT: {alert}")
     if link:
         stats = link["stats"]
         print(f"  link:  {link['state']} {link['url']}  sent {stats['frames_sent']}, "

@@ -58,7 +58,7 @@ class LiveSession:
         self,
         feed: LiveFeed,
         layout: Layout,
-        aircraft: AircraftConfig,
+        aircraft: Callable[[], AircraftConfig],
         rate_hz: float,
         title: str,
         clock: Callable[[], float],
@@ -68,7 +68,12 @@ class LiveSession:
         self.rate_hz = rate_hz
         self._clock = clock
         self._web_status = web_status
-        self._hello = encode_hello("live", layout, rate_hz, title, vn_boundary(aircraft))
+        # The profile flown can change (--aircraft auto): the page gets a new hello then,
+        # with its V-n diagram.
+        self._aircraft = aircraft
+        self._layout, self._title = layout, title
+        self._flown = aircraft()
+        self._hello = self._hello_of(self._flown)
         self._clients: set[Client] = set()
         self._history: deque[ChartRow] = deque()
         self._health = LiveHealth()
@@ -91,6 +96,7 @@ class LiveSession:
             now = self._clock()
             if self._clients and now >= next_health:
                 next_health = now + HEALTH_PERIOD_S
+                self._new_profile()
                 self._health_text = self._health_message(now)
                 for client in self._clients:
                     client.offer("health", self._health_text)
@@ -113,6 +119,18 @@ class LiveSession:
         self._tick_text = encode_tick(tick_view(version, rec, tel))
         for client in self._clients:
             client.offer("tick", self._tick_text)
+
+    def _hello_of(self, aircraft: AircraftConfig) -> str:
+        return encode_hello("live", self._layout, self.rate_hz, self._title, vn_boundary(aircraft))
+
+    def _new_profile(self) -> None:
+        """A new hello to every client if the profile flown changed."""
+        flown = self._aircraft()
+        if flown is self._flown:
+            return
+        self._flown, self._hello = flown, self._hello_of(flown)
+        for client in self._clients:
+            client.send_now(self._hello)
 
     def _health_message(self, now: float) -> str:
         _, rec, tel = self.feed.newest()
@@ -141,9 +159,14 @@ class LiveSession:
 
 @contextlib.asynccontextmanager
 async def live_web(
-    settings: RunSettings, feed: LiveFeed, layout: Layout, aircraft: AircraftConfig, out: TextIO
+    settings: RunSettings,
+    feed: LiveFeed,
+    layout: Layout,
+    aircraft: Callable[[], AircraftConfig],
+    out: TextIO,
 ) -> AsyncIterator[WebServer | None]:
-    """The daemon's web view while inside (None when ``web: off``).
+    """The daemon's web view while inside (None when ``web: off``); ``aircraft`` gives the
+    profile flown now.
 
     A port that cannot be bound is logged and printed, and the daemon flies without the
     view: a browser window is never a reason not to show the pilot the display.
