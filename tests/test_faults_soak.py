@@ -7,7 +7,12 @@ status request stays open, and a stop at a high speed-up ends the daemon (exit 0
 
 from __future__ import annotations
 
-from tactile_hil.bench.soak import run_soak
+import os
+import subprocess
+import sys
+
+from tactile_hil.bench.soak import device_priority, run_soak
+from tactile_hil.tcu.children import stop_child
 
 
 def test_two_minutes_at_speed_60_keep_the_fds_flat() -> None:
@@ -20,3 +25,18 @@ def test_two_minutes_at_speed_60_keep_the_fds_flat() -> None:
     assert figures["soak_fd_growth"] == 0
     assert figures["soak_ticks"] > 1000 and figures["soak_frames_acked"] > 50
     assert figures["soak_recorder_errors"] == 0 and figures["soak_recorder_dropped"] == 0
+    assert figures["soak_tcu_priority"] == ("fifo" if os.geteuid() == 0 else "normal")
+    assert 0.0 <= figures["soak_loop_wait_fraction"] < 1.0
+
+
+def test_the_fake_tcu_gets_the_real_time_policy_where_allowed() -> None:
+    child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        got = device_priority(child.pid)
+        policy = os.sched_getscheduler(child.pid)
+    finally:
+        stop_child(child, 5.0)
+    if os.geteuid() == 0:  # CI and the developers' machines run as root
+        assert (got, policy) == ("fifo", os.SCHED_FIFO)
+    else:
+        assert (got, policy) == ("normal", os.SCHED_OTHER)

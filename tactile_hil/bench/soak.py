@@ -56,16 +56,21 @@ this machine sustains. Then the soak: the daemon (tactile-hil run, real process)
 config/scenarios/long/soak.yaml (2 h of 10-minute cycles: climbs, descents, turns, the gamma
 and bank limits, speed changes; at most 300 s of wall time) on the c172p at half that rate
 (soak_speed) with 25 logic ticks per simulated second, against the fake TCU process on a
-pty, recording to a temporary folder. It fails (the group's error) if the recorder dropped a
-row, RSS grew more than 5 MB after the warm-up, or the TCU tripped. Once a second of wall
-time: VmRSS from /proc/PID/status, the number of entries in /proc/PID/fd, then sim time from
-the control socket (fds first, so the status connection is never counted). Growth = last
-sample while flying minus the first sample at or after 600 s simulated (the first cycle is
-the warm- up). The RSS slope is a least-squares fit over the samples after the warm-up. The
-recorder's backlog (entries buffered for the next flush) is sampled with them: memory that a
-lagging flush holds is not a leak, so the floor growth (lowest RSS of the last quarter of
-the samples after the warm-up minus the lowest of the first quarter) is the figure a leak
-moves and a backlog does not."""
+pty, recording to a temporary folder, the web view off. The fake TCU runs SCHED_FIFO 1 where
+the system allows it (soak_tcu_priority: fifo, else normal), as the microcontroller it
+stands for is never held back by the host's load; the daemon keeps the normal policy. It
+fails (the group's error) if the recorder dropped a row, RSS grew more than 5 MB after the
+warm-up, or the TCU tripped. soak_loop_wait_fraction: the share of wall time the daemon's
+event-loop thread waited, runnable, for a core (/proc/PID/schedstat): a trip beside a high
+one is the host starved by other jobs, and the fail-safe doing its work. Once a second of
+wall time: VmRSS from /proc/PID/status, the number of entries in /proc/PID/fd, then sim time
+from the control socket (fds first, so the status connection is never counted). Growth =
+last sample while flying minus the first sample at or after 600 s simulated (the first cycle
+is the warm-up). The RSS slope is a least-squares fit over the samples after the warm-up.
+The recorder's backlog (entries buffered for the next flush) is sampled with them: memory
+that a lagging flush holds is not a leak, so the floor growth (lowest RSS of the last
+quarter of the samples after the warm-up minus the lowest of the first quarter) is the
+figure a leak moves and a backlog does not."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,6 +100,12 @@ def cpu_s(pid: int) -> float:
     # Fields after the command name, which may contain spaces: utime, stime are 14 and 15.
     fields = Path(f"/proc/{pid}/stat").read_text().rpartition(")")[2].split()
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def run_queue_wait_s(pid: int) -> float:
+    """Time ``pid``'s main thread (the event loop) has waited, runnable, for a core, s
+    (/proc/PID/schedstat, second field). Raises OSError if it has gone."""
+    return int(Path(f"/proc/{pid}/schedstat").read_text().split()[1]) / 1e9
 
 
 def _slope_per_h(samples: list[Sample], value: str) -> float:
@@ -151,9 +162,10 @@ def run_soak(
         paths = RuntimePaths.resolve(env)
         tcu_log = tmp / "tcu.jsonl"
         tcu = spawn_fake_tcu(log_file=tcu_log, env=env)
+        tcu_priority = device_priority(tcu.pid)
         pty = fake_tcu_pty(tcu)
         try:
-            argv = ["run", "--live", "off", "--tcu", pty, "--scenario", scenario]
+            argv = ["run", "--live", "off", "--web", "off", "--tcu", pty, "--scenario", scenario]
             argv += ["--speed", str(speed), "--record-dir", str(tmp / "runs")]
             argv += ["--tick-rate-hz", str(SOAK_TICK_RATE_HZ)]
             daemon = subprocess.Popen(
@@ -174,7 +186,22 @@ def run_soak(
             raise RuntimeError(f"daemon exited {daemon.returncode}: {out[-2000:]}")
         trips = sum(1 for line in tcu_log.read_text().splitlines() if '"tripped"' in line)
         recording_mb = sum(p.stat().st_size for p in (tmp / "runs").glob("*")) / 2**20
-    return _figures(samples, last, warmup_sim_s, trips, recording_mb, out)
+    figures = _figures(samples, last, warmup_sim_s, trips, recording_mb, out)
+    figures["soak_tcu_priority"] = tcu_priority
+    return figures
+
+
+def device_priority(pid: int) -> str:
+    """Run the fake TCU ``pid`` as the real-time task its hardware is: SCHED_FIFO 1, so a
+    loaded host cannot hold its 1 kHz tick back (a TCU is its own microcontroller; the
+    daemon, the thing under test, keeps the normal policy). Returns the policy it got:
+    "fifo", or "normal" where the system refuses (no CAP_SYS_NICE); the figures say which.
+    """
+    try:
+        os.sched_setscheduler(pid, os.SCHED_FIFO, os.sched_param(1))
+    except PermissionError:
+        return "normal"
+    return "fifo"
 
 
 def _sample(
@@ -194,6 +221,7 @@ def _sample(
     while daemon.poll() is None:
         try:
             fds, rss, cpu = fd_count(daemon.pid), rss_kb(daemon.pid), cpu_s(daemon.pid)
+            waited = run_queue_wait_s(daemon.pid)
         except OSError:
             break  # it exited between poll() and the read
         status = _status(paths)
@@ -205,7 +233,7 @@ def _sample(
         sim_s = status["sim"]["t_s"] or 0.0
         buffered = status["recording"]["stats"]["buffered"]
         samples.append(Sample(time.monotonic() - started, sim_s, rss, fds, buffered))
-        last = {**status, "cpu_s": cpu, "wall_s": time.monotonic() - started}
+        last = {**status, "cpu_s": cpu, "wait_s": waited, "wall_s": time.monotonic() - started}
         late = stop_after_wall_s is not None and samples[-1].wall_s - samples[0].wall_s >= (
             stop_after_wall_s
         )
@@ -246,6 +274,7 @@ def _figures(
         "soak_fd_growth": end.fds - warm.fds,
         "soak_fds_max": max(s.fds for s in samples),
         "soak_cpu_core_fraction": round(float(last["cpu_s"]) / wall_s, 2) if wall_s else 0.0,
+        "soak_loop_wait_fraction": round(float(last["wait_s"]) / wall_s, 3) if wall_s else 0.0,
         "soak_ticks": last["logic"]["ticks"],
         "soak_frames_sent": link["frames_sent"],
         "soak_frames_acked": link["frames_acked"],
