@@ -65,18 +65,22 @@ def test_local_cluster_rows_summary_and_plots(
     assert len({by[("paper", "baseline", s)]["wind_kt"] for s in range(3)}) == 3
     for s in range(3):
         assert by[("paper", "baseline", s)]["wind_kt"] == by[("paper", "reacting", s)]["wind_kt"]
-    # The CLI writes the summary and the plots from the same rows (nothing re-flown).
+    # The CLI writes the summary and the plots from the same rows (nothing re-flown), and
+    # only from this spec's: a row keyed by older code in the same folder is left out.
     out = tmp_path / "out"
     ResultStore(out).write(reference)
+    ResultStore(out).write([{**reference[0], "key": "0" * len(reference[0]["key"])}])
     assert cli_main(["campaign", str(_spec(tmp_path)), "--out", str(out), "--workers", "1"]) == 0
     summary = (out / "summary.csv").read_text().splitlines()
     assert summary[0].startswith("display,scenario,pilot,flights")
     assert len(summary) == 1 + 4  # 2 scenarios x 2 pilots
+    flights = summary[0].split(",").index("flights")
+    assert [line.split(",")[flights] for line in summary[1:]] == ["3"] * 4
     assert (out / "summary.md").read_text().count("\n") == 2 + 4
     assert (out / "lead_times.png").stat().st_size > 5000
     assert (out / "exceedances.png").stat().st_size > 5000
     parts = list((out / "flights").glob("part-*.parquet"))
-    assert len(parts) == 1 and pq.read_table(parts[0]).num_rows == 12
+    assert len(parts) == 2 and sum(pq.read_table(p).num_rows for p in parts) == 13
 
 
 def _free_port() -> int:

@@ -94,7 +94,15 @@ def main(args: argparse.Namespace) -> int:
         )  # fmt: skip
     finally:
         signal.signal(signal.SIGTERM, previous)
-    paths = write_report(ResultStore(args.out).table(), args.out)
+    # The report is of this spec as the present code flies it: rows in the folder from
+    # another spec, or keyed by older code, stay on disk but are not summarised.
+    store = ResultStore(args.out)
+    table = store.table({f.key for f in campaign.flights})
+    paths = write_report(table, args.out)
+    others = store.table().num_rows - table.num_rows
+    if others:
+        print(f"{others} rows in {args.out} are of other flights (another spec or older code): "
+              "not in the summary", file=sys.stderr)  # fmt: skip
     print(
         f"{result.total} flights: {result.skipped} already done, {result.ran} flown "
         f"({result.failed} failed) in {result.wall_s:.0f} s; " + ", ".join(str(p) for p in paths)
