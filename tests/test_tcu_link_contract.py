@@ -13,6 +13,7 @@ import contextlib
 import inspect
 import io
 import json
+import signal
 import socket
 import subprocess
 import sys
@@ -28,7 +29,7 @@ from tactile_hil.model import Cue, TactileFrame, TactorCommand
 from tactile_hil.tactor.bank import TactorBank
 from tactile_hil.tactor.params import load_tactor_params
 from tactile_hil.tcu import protocol as p
-from tactile_hil.tcu.link import TcuLink
+from tactile_hil.tcu.link import SHUTDOWN_ACK_S, TcuLink
 from tactile_hil.tcu.specs import url_endpoint
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Connector, DataCallback, Endpoint, Port
@@ -446,3 +447,51 @@ async def test_cancelled_link_turns_outputs_off(tmp_path: Path) -> None:
     finally:
         await tcu.kill()
     assert closed_cleanly(tcu.events())
+
+
+async def _close_while_frozen(tcu: ProcTcu, link: TcuLink, frozen_s: float) -> float | None:
+    """close() an armed link while the device process is stopped for ``frozen_s`` (as a
+    machine starving it would); how long close() took (loop clock) if it returned while
+    the device was still frozen, else None."""
+    assert tcu.proc is not None
+    loop = asyncio.get_running_loop()
+    run = asyncio.create_task(link.run())
+    deadline_s = loop.time() + 30.0
+    while (t := link.latest_telemetry) is None or not t.armed:
+        assert loop.time() < deadline_s, "the device was not armed within 30 s"
+        link.submit(FRAME)
+        await asyncio.sleep(0.02)
+    tcu.proc.send_signal(signal.SIGSTOP)
+    try:
+        start_s = loop.time()
+        close = asyncio.create_task(link.close())
+        done, _ = await asyncio.wait([close], timeout=frozen_s)
+        took_s = loop.time() - start_s if done else None
+    finally:
+        tcu.proc.send_signal(signal.SIGCONT)
+    await close
+    await run
+    return took_s
+
+
+async def test_close_returns_once_the_device_applied_all_off(tmp_path: Path) -> None:
+    tcu = ProcTcu("pty", tmp_path)
+    await tcu.start()
+    try:
+        took_s = await _close_while_frozen(tcu, make_link(tcu), 0.15)
+        assert took_s is None, f"close() returned after {took_s} s, the device still frozen"
+        # No waiting here: a daemon stops its fake TCU right after close() returns.
+        assert closed_cleanly(tcu.events()), kinds(tcu.events())[-5:]
+    finally:
+        await tcu.kill()
+
+
+async def test_close_gives_up_on_a_device_that_never_answers(tmp_path: Path) -> None:
+    tcu = ProcTcu("pty", tmp_path)
+    await tcu.start()
+    try:
+        took_s = await _close_while_frozen(tcu, make_link(tcu), SHUTDOWN_ACK_S + 5.0)
+    finally:
+        await tcu.kill()
+    # Bounded by SHUTDOWN_ACK_S, not by the device (frozen 5 s longer than that).
+    assert took_s is not None and took_s >= SHUTDOWN_ACK_S, took_s

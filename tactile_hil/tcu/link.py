@@ -40,10 +40,10 @@ SERIAL_CHANGE_GAP_S = 0.010
 XBEE_CHANGE_GAP_S = 0.020
 
 CONNECT_LOG_EVERY_S = 10.0  # a port that keeps failing to open is logged this often
-SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for the all-off frames to leave
-# The writer skips a period while this much of what was written is still in flight (not
-# taken by the OS, or not yet acknowledged by the remote radio):
-# sending more would queue stale commands behind each other.
+SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for what is in flight to leave
+SHUTDOWN_ACK_S = 1.0  # then for a TELEM saying they were applied (a telemetry period if idle)
+# The writer skips a period while this much is still in flight (not taken by the OS, or not
+# acknowledged by the remote radio): more would queue stale commands behind each other.
 MAX_PENDING_BYTES = 2 * 72
 
 
@@ -185,11 +185,8 @@ class TcuLink:
         self._device.params_due = True
 
     async def run(self) -> None:
-        """Connect and serve until ``close``; reconnects on any loss with capped backoff.
-
-        Raises nothing on link loss (it reconnects); cancellation closes the port after
-        writing the all-off frames.
-        """
+        """Connect and serve until ``close``; reconnects on any loss with capped backoff (it
+        raises nothing on link loss); cancellation closes the port after writing all-off."""
         self._running = True
         backoff: float | None = None
         try:
@@ -328,17 +325,21 @@ class TcuLink:
 
     async def _drain(self, port: Port) -> None:
         # Wait for what is in flight (a radio's TX window) so that the last two frames are
-        # not dropped for lack of room, then wait for them to leave.
-        await self._wait_sent(port)
+        # not dropped for lack of room, then for the device to report them applied.
+        await self._wait_for(port, lambda: not port.pending_bytes(), SHUTDOWN_DRAIN_S)
         if self._device.identified:
-            self._writer.all_off(port)
-            await self._wait_sent(port)
+            seq, sent_s, dev = self._writer.all_off(port), self._now(), self._device
+            if not await self._wait_for(
+                port, lambda: dev.took_all_off(seq, sent_s), SHUTDOWN_ACK_S
+            ):
+                log.warning("tcu_all_off_unconfirmed", waited_s=SHUTDOWN_ACK_S)
         port.close()
 
-    async def _wait_sent(self, port: Port) -> None:
-        deadline = self._now() + SHUTDOWN_DRAIN_S
-        while port.pending_bytes() and not port.lost.done() and self._now() < deadline:
+    async def _wait_for(self, port: Port, done: Callable[[], bool], limit_s: float) -> bool:
+        deadline = self._now() + limit_s
+        while not done() and not port.lost.done() and self._now() < deadline:
             await asyncio.sleep(0.005)
+        return done()
 
     # --- one command period ----------------------------------------------------------
 

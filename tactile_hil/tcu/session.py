@@ -149,6 +149,14 @@ class DeviceSession:
         self._stats.add(telemetry_received=1)
         return True
 
+    def took_all_off(self, seq: int, sent_s: float) -> bool:
+        """A TELEM received since ``sent_s`` acknowledges the all-off command ``seq`` and
+        says disarmed: the device applied both frames of a shutdown (it takes them in order)."""
+        telem, rx_s = self.telem, self.telem_s
+        if telem is None or rx_s is None or rx_s < sent_s:
+            return False
+        return telem.ack_seq == seq and not telem.state & p.STATE_ARMED
+
     def identify(self) -> None:
         """The device on this port is known: it answered this port's HELLO (``on_ident``)."""
         if not self.identified:

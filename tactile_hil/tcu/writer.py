@@ -76,7 +76,9 @@ class FrameWriter:
         self._stats.add(frames_sent=1, **{counter: 1})
         return seq
 
-    def all_off(self, port: Port) -> None:
-        """Outputs off, then disarm: what goes out before a port is closed."""
-        self.write(port, command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
+    def all_off(self, port: Port) -> int:
+        """Outputs off, then disarm: what goes out before a port is closed; the seq of
+        the all-off command (the device acknowledges commands, not ARMs)."""
+        seq = self.write(port, command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
         self.write(port, p.Arm(0, arm=False, token=0), "arms_sent")
+        return seq
