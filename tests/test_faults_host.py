@@ -204,3 +204,17 @@ def test_a_hostile_local_client_cannot_wedge_the_control_socket(tmp_path: Path) 
     shown = [e for e in kinds(events, "cmd") if e["armed"] and e["device_ms"] > arm["device_ms"]]
     assert len(shown) > 50, len(shown)
     assert not rearmed_after_every_trip(events)
+
+
+def test_a_trip_counts_unless_it_came_after_the_daemon_was_gone() -> None:
+    def ev(kind: str, ms: int, **fields: object) -> Event:
+        return {"event": kind, "device_ms": ms, **fields}
+
+    cmd, trip = ev("cmd", 100, armed=True), ev("tripped", 400, trip_count=1)
+    # The daemon gone: its last command, then the trip of a device nobody talks to.
+    assert not rearmed_after_every_trip([cmd, trip])
+    # A daemon still there, sending frames to the tripped device without re-arming it.
+    never = rearmed_after_every_trip([cmd, trip, ev("cmd", 420, armed=False)])
+    assert never == ["trip at 400 ms never re-armed"]
+    rearmed = [cmd, trip, ev("armed", 430, token=1), ev("cmd", 440, armed=True)]
+    assert not rearmed_after_every_trip(rearmed)

@@ -149,10 +149,9 @@ def test_garbage_both_ways_on_the_line(
     record_property("garbage_applied_hz", round(len(shown) / span_s, 1))
     record_property("garbage_decoder", decoder)
     assert len(shown) > 25 * span_s, (len(shown), span_s)
-    # A trip after the last applied command is the daemon gone (its all-off and disarm can
-    # be garbled too): the fail-safe, with nobody left to re-arm.
-    running = [e for e in events if e["device_ms"] <= shown[-1]["device_ms"]]
-    assert not rearmed_after_every_trip(running), events[-8:]
+    # (A trip after the last applied command is the daemon gone: its all-off and disarm can
+    # be garbled too.)
+    assert not rearmed_after_every_trip(events), events[-8:]
     # The device counted the garbage too (its rx_errors, as its telemetry reported them).
     ((rx_errors,),) = query(daemon.recording(), "SELECT MAX(rx_errors) FROM telemetry")
     record_property("garbage_device_rx_errors", rx_errors)
