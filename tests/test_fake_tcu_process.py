@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import asyncio
+import os
+import stat
 import subprocess
 import sys
 from pathlib import Path
@@ -58,3 +60,22 @@ async def test_die_after_exits_abruptly(tmp_path: Path) -> None:
     line = await asyncio.to_thread(proc.stdout.readline)
     assert line.startswith("PTY /dev/pts/") and link_path.resolve() == Path(line.split()[1])
     assert await asyncio.to_thread(proc.wait, 10) == 3
+
+
+async def test_its_log_is_private_whatever_the_umask(tmp_path: Path) -> None:
+    # What the device applied is a flight's display: 0600 like the daemon's recordings, a
+    # new file as well as one an older version left readable by everyone.
+    new, loose = tmp_path / "new" / "tcu.jsonl", tmp_path / "loose.jsonl"
+    loose.write_text("")
+    loose.chmod(0o644)
+    old_umask = os.umask(0o022)  # the usual shell's: the child inherits it
+    try:
+        for log in (new, loose):
+            cmd = [sys.executable, "-m", "tactile_hil.fake_tcu", "--pty", "--log", str(log)]
+            proc = subprocess.Popen([*cmd, "--die-after", "0.1"], stdout=subprocess.PIPE)
+            assert await asyncio.to_thread(proc.wait, 30) == 3
+    finally:
+        os.umask(old_umask)
+    assert stat.S_IMODE(new.stat().st_mode) == 0o600
+    assert stat.S_IMODE(new.parent.stat().st_mode) == 0o700
+    assert stat.S_IMODE(loose.stat().st_mode) == 0o600

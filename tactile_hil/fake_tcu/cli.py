@@ -12,6 +12,7 @@ import contextlib
 import os
 import signal
 import sys
+from pathlib import Path
 from typing import TextIO
 
 from tactile_hil.fake_tcu.device import PLANT_SUBSTEPS, TcuDevice
@@ -19,6 +20,7 @@ from tactile_hil.fake_tcu.runner import DeviceRunner, Faults
 from tactile_hil.fake_tcu.server import PtyWire, TcpWire
 from tactile_hil.fake_tcu.wiring import Wiring
 from tactile_hil.fake_tcu.xbee_pair import XBeePair
+from tactile_hil.private_files import open_private
 
 DIE_EXIT_CODE = 3
 STOP_GRACE_S = 0.05
@@ -154,5 +156,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.link and not args.pty:
         parser.error("--link needs --pty")
     with contextlib.ExitStack() as stack:
-        log = stack.enter_context(open(args.log, "a", encoding="utf-8")) if args.log else None
+        log = None
+        if args.log:  # what the device applied: as private as the daemon's recordings
+            fd = open_private(Path(args.log), os.O_WRONLY | os.O_APPEND)
+            log = stack.enter_context(open(fd, "a", encoding="utf-8"))
         return asyncio.run(_serve(args, log))
