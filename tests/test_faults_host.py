@@ -35,9 +35,6 @@ LOST_WARN_MS = 100
 # The recorder flushes every 0.5 s; a kill -9 may lose what came after the last flush
 # (docs/recording.md: at most the last second, which leaves a flush time on a loaded machine).
 MAX_LOSS_S = 1.0
-# The logic's 50 Hz tick lands on JSBSim's 1/120 s steps: 2 or 3 of them apart in sim time.
-# One row missing would leave at least 5 steps (0.042 s) between neighbours.
-MAX_TICK_STEP_S = 0.04
 # A stop turns the motors off, closes the recording and exits well within this.
 STOP_BOUND_S = 5.0
 
@@ -102,7 +99,10 @@ def test_daemon_killed_keeps_its_recording_and_the_next_start_cleans_up(
         assert pid is not None
         r.adopt(pid)
         wait_until("armed", lambda: armed_after(tcu.events(), 0), 15.0)
-        time.sleep(2.0)
+        time.sleep(1.0)
+        counted = control_request_sync(paths.control_socket, "status")["logic"]["ticks"]
+        answered_wall_s = time.time()
+        time.sleep(MAX_LOSS_S)  # every tick counted by now is older than the loss bound
         os.kill(pid, signal.SIGKILL)
         killed_wall_s = time.time()
         killed_ms = tcu.device_ms_at(time.monotonic())
@@ -110,15 +110,16 @@ def test_daemon_killed_keeps_its_recording_and_the_next_start_cleans_up(
         # The file a killed writer left opens, is intact, and holds all but the last second.
         assert query(recording, "PRAGMA integrity_check") == [("ok",)]
         ((ticks, last_wall_s),) = query(recording, "SELECT COUNT(*), MAX(wall_s) FROM tick")
-        ((first_wall_s,),) = query(recording, "SELECT MIN(wall_s) FROM tick")
         lost_s = killed_wall_s - last_wall_s
         assert 0.0 <= lost_s <= MAX_LOSS_S, lost_s
-        # Nothing missing before that: one row per 20 ms tick (50 Hz at --speed 1), and every
-        # tick of sim time present, from the first to the last (no gap a lost batch leaves).
-        assert ticks >= 0.9 * 50 * (last_wall_s - first_wall_s), ticks
+        # Nothing missing before that: a row for every tick the daemon had counted when it
+        # answered (its own count, not one from the wall clock: a starved daemon ticks less
+        # often, and a starved sim repeats a state, then jumps), in the order of sim time.
+        sql = f"SELECT COUNT(*) FROM tick WHERE wall_s <= {answered_wall_s}"
+        ((rows,),) = query(recording, sql)
+        assert ticks >= rows >= counted > 0, (ticks, rows, counted)
         sim_s = [t for (t,) in query(recording, "SELECT t_s FROM tick ORDER BY id")]
-        steps = [b - a for a, b in itertools.pairwise(sim_s)]
-        assert min(steps) > 0 and max(steps) < MAX_TICK_STEP_S, (min(steps), max(steps))
+        assert all(b >= a for a, b in itertools.pairwise(sim_s)), "ticks out of sim-time order"
         assert query(recording, "SELECT COUNT(*) FROM telemetry")[0][0] > 0
         # The device noticed the silence and turned itself off in time.
         wait_until("the trip", lambda: first_after(tcu.events(), "tripped", killed_ms), 5.0)
