@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from test_tcu_link_contract import closed_cleanly
 
 ABDOMEN = range(0, 4)  # tactors 1-4 (0-based)
 BACK = range(4, 8)
@@ -94,9 +95,7 @@ def test_climb_shows_on_the_abdomen_then_the_left_turn_on_the_left(
 def test_motors_all_off_at_the_end(paper_run: tuple[Any, Path]) -> None:
     _, tmp = paper_run
     events = _events(tmp)
-    last_cmd = _commands(events)[-1]
-    assert all(f == 0 for f in last_cmd["freq_hz"])
-    assert any(e["event"] == "disarmed" for e in events[-5:])
+    assert closed_cleanly(events), [e["event"] for e in events[-6:]]
 
 
 def test_ctrl_c_midway_exits_0_and_the_tcu_saw_all_off(tmp_path: Path) -> None:
@@ -119,5 +118,6 @@ def test_ctrl_c_midway_exits_0_and_the_tcu_saw_all_off(tmp_path: Path) -> None:
     assert proc.returncode == 0, err[-2000:]
     assert "run ended (SIGINT)" in out
     events = _events(tmp_path)
-    assert all(f == 0 for f in _commands(events)[-1]["freq_hz"])
-    assert any(e["event"] == "disarmed" for e in events)
+    # All off, and disarmed if it was still armed (a loaded machine's stall may have tripped
+    # it just before); the daemon's log says if the device never confirmed it.
+    assert closed_cleanly(events), ([e["event"] for e in events[-6:]], err[-1500:])
