@@ -106,6 +106,7 @@ class FakeTcu:
     # time.monotonic() when its address line arrived. Its clock (device_ms) starts a few
     # ms before that line is written, so device_ms_at() reads late by that much.
     ready_s: float
+    link: Path | None = None  # the symlink to its pty (``--link``), a /dev/serial/by-id stand-in
 
     @classmethod
     def start(cls, log: Path, *args: str, link: Path | None = None, tcp: bool = False) -> FakeTcu:
@@ -126,7 +127,7 @@ class FakeTcu:
             _stop_process(proc)
             raise AssertionError(f"fake TCU did not start: {line!r}")
         url = str(link) if link is not None else where
-        return cls(proc, url if kind == "PTY" else f"socket://{where}", log, ready)
+        return cls(proc, url if kind == "PTY" else f"socket://{where}", log, ready, link)
 
     @property
     def port(self) -> int:
@@ -140,9 +141,14 @@ class FakeTcu:
         return read_jsonl(self.log)
 
     def kill(self) -> None:
-        """``kill -9``: no cleanup, the pty vanishes under the daemon."""
+        """``kill -9``: no cleanup, the pty vanishes under the daemon. Its link goes too, as
+        udev removes a by-id link with its device: left dangling, it would name a pty number
+        that any process on the machine may get next (another checkout's fake TCU has
+        answered the daemon on it)."""
         self.proc.kill()
         self.proc.wait()
+        if self.link is not None:
+            self.link.unlink(missing_ok=True)
 
     def stop(self) -> None:
         _stop_process(self.proc)

@@ -64,13 +64,13 @@ def test_tcu_killed_then_restarted_at_the_same_path(
         _wait_armed(first)
         time.sleep(0.5)
         first.kill()
-        time.sleep(0.8)  # the path dangles meanwhile; the daemon keeps retrying it
+        time.sleep(0.8)  # the path is gone meanwhile; the daemon keeps retrying it
         assert daemon.alive()
         second = r.tcu("tcu-second", link=link)
         arm = _wait_armed(second)
         # Measured on the new device's own clock, which starts before it serves the pty.
         record_property("rearmed_after_restart_ms", arm["device_ms"])
-        assert arm["device_ms"] <= RECONNECT_BOUND_MS, arm
+        assert arm["device_ms"] <= RECONNECT_BOUND_MS, (arm, daemon.log_tail(30))
         # A new device starts disarmed; only an explicit ARM with its token arms it.
         assert arm["token"] == 0
         before = [e for e in kinds(second.events(), "cmd") if e["device_ms"] < arm["device_ms"]]

@@ -76,10 +76,13 @@ class ProcTcu:
         assert line.split()[0] == ("TCP" if self.mode == "tcp" else "PTY"), line
 
     async def kill(self) -> None:
+        """``kill -9``; its link goes too (see faultlib.FakeTcu.kill: a dangling one names
+        a pty number any process may get next)."""
         if self.proc is not None:
             self.proc.kill()
             await asyncio.to_thread(self.proc.wait)
             self.proc = None
+            self.link_path.unlink(missing_ok=True)
 
     def events(self) -> list[dict[str, Any]]:
         if not self.log_path.exists():

@@ -46,8 +46,14 @@ class PtyWire:
         return path
 
     def close(self) -> None:
-        """Unplug: the host's reads fail with EIO / "returned no data"."""
+        """Unplug: the host's reads fail with EIO / "returned no data"; the link goes."""
         loop = asyncio.get_running_loop()
+        if self._link_path is not None and self._slave is not None:
+            # As udev removes a by-id link with its device: left dangling, it would name a
+            # pty number that the next process on the machine to open a pty may get.
+            with contextlib.suppress(OSError):
+                if os.readlink(self._link_path) == os.ttyname(self._slave):
+                    os.unlink(self._link_path)  # not a later fake's link to its own pty
         if self._master is not None:
             loop.remove_reader(self._master)
             loop.remove_writer(self._master)
