@@ -26,6 +26,7 @@ from faultlib import (
     rig,
     wait_until,
 )
+from test_tcu_link_contract import closed_cleanly
 
 from tactile_hil.service.control import control_request_sync
 from tactile_hil.service.runtime import RuntimePaths, read_pid
@@ -154,11 +155,10 @@ def test_stop_at_a_high_speed_up_ends_the_daemon(tmp_path: Path, how: str) -> No
         else:
             daemon.proc.send_signal(signal.SIGTERM)
         assert daemon.proc.wait(STOP_BOUND_S) == 0
-        # The daemon's last frames are written before it exits, but a loaded machine can
-        # let the fake TCU read them later: wait for it before the rig stops it.
-        wait_until("disarmed", lambda: kinds(tcu.events(), "disarmed"), 5.0)
-    events = tcu.events()
-    assert all(f == 0 for f in kinds(events, "cmd")[-1]["freq_hz"])
+        # The daemon exits once the device reported its all-off and disarm applied (one a
+        # loaded machine's stall had tripped was off already and needs no disarm).
+        events = tcu.events()
+        assert closed_cleanly(events), (kinds(events, "cmd")[-1:], daemon.log_tail(10))
 
 
 def test_a_hostile_local_client_cannot_wedge_the_control_socket(tmp_path: Path) -> None:
