@@ -11,7 +11,8 @@ import os
 import subprocess
 import sys
 
-from tactile_hil.bench.soak import device_priority, run_soak
+from tactile_hil.bench.hog import device_priority
+from tactile_hil.bench.soak import run_soak
 from tactile_hil.tcu.children import stop_child
 
 

@@ -1,4 +1,5 @@
-"""CPU hogs beside a bench run (``tactile-hil bench --hog-cores N``).
+"""CPU contention in the benches: hogs beside a run (``tactile-hil bench --hog-cores N``),
+and the processes that stand for hardware kept out of it (:func:`device_priority`).
 
 Each hog is a child process that spins a Python loop on one core (core ``k`` for the k-th
 hog, by CPU affinity), so a figure can be measured while part of the machine is taken, the
@@ -54,3 +55,16 @@ def hogs(count: int) -> Iterator[list[int]]:
     finally:
         for proc in procs:
             stop_child(proc, 5.0)
+
+
+def device_priority(pid: int) -> str:
+    """Run the fake TCU ``pid`` as the real-time task its hardware is: SCHED_FIFO 1, so a
+    loaded host cannot hold its 1 kHz tick back (a TCU is its own microcontroller; the
+    daemon, the thing under test, keeps the normal policy). Returns the policy it got:
+    "fifo", or "normal" where the system refuses (no CAP_SYS_NICE); the figures say which.
+    """
+    try:
+        os.sched_setscheduler(pid, os.SCHED_FIFO, os.sched_param(1))
+    except PermissionError:
+        return "normal"
+    return "fifo"

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tactile_hil.bench.hog import device_priority
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.service.control import ControlError, control_request_sync
 from tactile_hil.service.runtime import RuntimePaths
@@ -56,21 +57,21 @@ this machine sustains. Then the soak: the daemon (tactile-hil run, real process)
 config/scenarios/long/soak.yaml (2 h of 10-minute cycles: climbs, descents, turns, the gamma
 and bank limits, speed changes; at most 300 s of wall time) on the c172p at half that rate
 (soak_speed) with 25 logic ticks per simulated second, against the fake TCU process on a
-pty, recording to a temporary folder, the web view off. The fake TCU runs SCHED_FIFO 1 where
-the system allows it (soak_tcu_priority: fifo, else normal), as the microcontroller it
-stands for is never held back by the host's load; the daemon keeps the normal policy. It
-fails (the group's error) if the recorder dropped a row, RSS grew more than 5 MB after the
-warm-up, or the TCU tripped. soak_loop_wait_fraction: the share of wall time the daemon's
-event-loop thread waited, runnable, for a core (/proc/PID/schedstat): a trip beside a high
-one is the host starved by other jobs, and the fail-safe doing its work. Once a second of
-wall time: VmRSS from /proc/PID/status, the number of entries in /proc/PID/fd, then sim time
-from the control socket (fds first, so the status connection is never counted). Growth =
-last sample while flying minus the first sample at or after 600 s simulated (the first cycle
-is the warm-up). The RSS slope is a least-squares fit over the samples after the warm-up.
-The recorder's backlog (entries buffered for the next flush) is sampled with them: memory
-that a lagging flush holds is not a leak, so the floor growth (lowest RSS of the last
-quarter of the samples after the warm-up minus the lowest of the first quarter) is the
-figure a leak moves and a backlog does not."""
+pty, recording to a temporary folder, the web view on a free port. The fake TCU runs
+SCHED_FIFO 1 where the system allows it (soak_tcu_priority: fifo, else normal), as the
+microcontroller it stands for is never held back by the host's load; the daemon keeps the
+normal policy. It fails (the group's error) if the recorder dropped a row, RSS grew more
+than 5 MB after the warm-up, or the TCU tripped. soak_loop_wait_fraction: the share of wall
+time the daemon's event-loop thread waited, runnable, for a core (/proc/PID/schedstat): a
+trip beside a high one is the host starved by other jobs, and the fail-safe doing its work.
+Once a second of wall time: VmRSS from /proc/PID/status, the number of entries in
+/proc/PID/fd, then sim time from the control socket (fds first, so the status connection is
+never counted). Growth = last sample while flying minus the first sample at or after 600 s
+simulated (the first cycle is the warm-up). The RSS slope is a least-squares fit over the
+samples after the warm-up. The recorder's backlog (entries buffered for the next flush) is
+sampled with them: memory that a lagging flush holds is not a leak, so the floor growth
+(lowest RSS of the last quarter of the samples after the warm-up minus the lowest of the
+first quarter) is the figure a leak moves and a backlog does not."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -165,7 +166,9 @@ def run_soak(
         tcu_priority = device_priority(tcu.pid)
         pty = fake_tcu_pty(tcu)
         try:
-            argv = ["run", "--live", "off", "--web", "off", "--tcu", pty, "--scenario", scenario]
+            # The web view on a port the kernel picks: never one another checkout holds.
+            argv = ["run", "--live", "off", "--web", "127.0.0.1:0", "--tcu", pty]
+            argv += ["--scenario", scenario]
             argv += ["--speed", str(speed), "--record-dir", str(tmp / "runs")]
             argv += ["--tick-rate-hz", str(SOAK_TICK_RATE_HZ)]
             daemon = subprocess.Popen(
@@ -189,19 +192,6 @@ def run_soak(
     figures = _figures(samples, last, warmup_sim_s, trips, recording_mb, out)
     figures["soak_tcu_priority"] = tcu_priority
     return figures
-
-
-def device_priority(pid: int) -> str:
-    """Run the fake TCU ``pid`` as the real-time task its hardware is: SCHED_FIFO 1, so a
-    loaded host cannot hold its 1 kHz tick back (a TCU is its own microcontroller; the
-    daemon, the thing under test, keeps the normal policy). Returns the policy it got:
-    "fifo", or "normal" where the system refuses (no CAP_SYS_NICE); the figures say which.
-    """
-    try:
-        os.sched_setscheduler(pid, os.SCHED_FIFO, os.sched_param(1))
-    except PermissionError:
-        return "normal"
-    return "fifo"
 
 
 def _sample(
@@ -316,7 +306,9 @@ def bench_figures() -> dict[str, object]:
     sustained = sustained_rate_x()
     speed = max(1.0, round(sustained * SOAK_FRACTION, 1))
     stop_at = min(2 * 3600.0, speed * MAX_SOAK_WALL_S)
-    figures: dict[str, object] = dict(run_soak(speed=speed, stop_at_sim_s=stop_at))
+    # Both bounds: a machine that gets busier during the soak flies slower than asked.
+    soak = run_soak(speed=speed, stop_at_sim_s=stop_at, stop_after_wall_s=MAX_SOAK_WALL_S)
+    figures: dict[str, object] = dict(soak)
     figures.pop("samples")
     figures["soak_sustained_rate_x"] = round(sustained, 1)
     figures["soak_speed"] = speed
