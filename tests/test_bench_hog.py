@@ -1,7 +1,9 @@
-"""``tactile-hil bench --hog-cores N``: real spinning children, pinned, stopped at the end."""
+"""``tactile-hil bench``: --hog-cores N (real spinning children, pinned, stopped at the end),
+and every group says how it measured."""
 
 from __future__ import annotations
 
+import importlib.util
 import os
 import subprocess
 import sys
@@ -11,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from tactile_hil.bench.hog import check_hog_cores, hogs, usable_cores
-from tactile_hil.bench.runner import run_groups
+from tactile_hil.bench.runner import GROUPS, run_groups
 
 
 def _cpu_s(pid: int) -> float:
@@ -61,3 +63,10 @@ def test_the_command_line_refuses_a_bad_count_with_exit_2() -> None:
     )
     assert proc.returncode == 2
     assert "--hog-cores must be between 0 and" in proc.stderr
+
+
+def test_every_group_says_how_it_measured() -> None:
+    # Each group's dict carries "method" (moved to the run's "methods" by the runner).
+    for group, module in GROUPS.items():
+        source = Path(importlib.util.find_spec(module).origin or "").read_text()  # type: ignore[union-attr]
+        assert '"method"' in source, group

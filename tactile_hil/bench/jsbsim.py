@@ -55,4 +55,8 @@ def bench_figures() -> dict[str, object]:
     figures["jsbsim_scenario"] = scenario.name
     figures["jsbsim_sim_s"] = scenario.duration_s
     figures["jsbsim_dt_s"] = round(1.0 / 120.0, 6)
+    figures["method"] = (
+        "JsbsimFlight stepped at 120 Hz to the end of the paper scenario as fast as it goes, "
+        "in this process; simulated seconds over wall seconds (perf_counter), per aircraft"
+    )
     return figures

@@ -313,7 +313,7 @@ def bench_figures(count: int = 40) -> dict[str, object]:
     out.update(summarise(serial50, "sim_to_skin_115200", uart=True))
     out.update(summarise(serial100, "sim_to_skin_100hz_115200", uart=True))
     out.update(summarise(xbee50, "sim_to_skin_xbee"))
-    out["sim_to_skin_method"] = (
+    out["method"] = (
         "real Daemon (pipeline, TcuLink) in the bench process with a synthetic 50 Hz source "
         "stepping gamma -4/+4 deg at a random phase every 0.3 s (the display moves between "
         "tactors 6 and 1); fake TCU parts in a child process on a pty with a probe on the "

@@ -91,6 +91,17 @@ def bench_figures() -> dict[str, object]:
         "fake_tcu_realtime_factor_all_on": round(device_realtime_factor(alert), 2),
     }
     out["tactor_marks_per_rev"] = params.marks_per_rev
+    out["method"] = (
+        "realtime factors: simulated seconds over this process's CPU time (time.process_time: "
+        "other jobs on a shared machine do not count), best of three (bank) or five (fake "
+        "TCU); tactor_bank_realtime_factor: a 16-motor TactorBank (switch-hold, default "
+        "encoder) with 50 ms pulses at 700 rad/s on 8 motors, 1000 rad/s on the others; "
+        "fake_tcu_realtime_factor: the fake TCU's TcuDevice (rhythm scheduler, watchdog, "
+        "faults, telemetry every 20 ms, plant at 10 kHz) armed and fed a CMD_ALL every 20 ms "
+        "of device time, 16 motors in the display rhythm (50/200 ms) spread over the band; "
+        "_all_on: all 16 in the envelope alert rhythm (150/50 ms) at the band's top; "
+        "tactor_*: the 0 -> 700 rad/s step of switch-hold (tactile_hil.tactor.step)"
+    )
     for suffix, marks in (("", None), ("_ideal", 0)):
         figures = run_step(params, 700.0, "switch-hold", marks).as_dict()
         for name in FIGURES:

@@ -121,6 +121,14 @@ def bench_figures() -> dict[str, object]:
     figures.update(fake_tcu_step_cost())
     figures.update(asyncio.run(_link_with_fake()))
     figures.update(_wire_limits())
+    figures["method"] = (
+        "codec rates: 5,000 CMD_ALL (and XBee TX16) frames encoded, then decoded, in this "
+        "process (perf_counter); link_frames_per_s: CMD_ALL out and TELEM back one at a time "
+        "over a pty for 2 s (software only: a pty ignores the baud rate); fake_tcu_step_us: "
+        "one 1 ms TcuDevice step with the 16-motor bank, mean over 1,000; link_ack_latency: "
+        "TcuLink against the in-process fake at 50 Hz; reconnect: the fake killed and "
+        "restarted 3 times; uart_115200_max_cmd_all_per_s: computed (10 bits a byte)"
+    )
     return figures
 
 
