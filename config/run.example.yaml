@@ -8,7 +8,7 @@ aircraft: c172p         # config/aircraft/NAME.yaml, or a path to such a file
 scenario: paper         # config/scenarios/NAME.yaml (JSBSim sources only)
 speed: 1.0              # simulated s per wall s, (0, 1000] (JSBSim sources only)
 pilot: scripted         # scripted: the scenario flies | joystick: a game controller (source jsbsim)
-controller: generic     # config/controllers/NAME.yaml: the joystick's mapping (docs/joystick.md)
+joystick_map: generic   # config/controllers/NAME.yaml: the joystick's axes (docs/joystick.md)
 
 xplane_host: 127.0.0.1  # X-Plane's address; "auto": find it by its BECN beacon
 xplane_port: 49000      # X-Plane's receive port, 1..65535

@@ -125,7 +125,7 @@ class Daemon:
         fixed = ("source", "tcu", "speed", "xplane_host", "xplane_port", "scenario", "web",
                  "web_rate_hz", "web_token", "xplane_mode", "xplane_bind_port",
                  "xplane_source_port", "xplane_version", "xplane_rate_hz", "tick_rate_hz",
-                 "command_rate_hz", "pilot", "controller")  # fmt: skip
+                 "command_rate_hz", "pilot", "joystick_map")  # fmt: skip
         pending = [k for k in fixed if getattr(settings, k) != getattr(self.settings, k)]
         self.settings = settings
         self.switch_aircraft(pipeline, aircraft or AircraftChoice(pipeline.aircraft, "configured"))

@@ -33,9 +33,9 @@ class RunSettings(StrictModel):
     aircraft: str = DEFAULT_AIRCRAFT
     scenario: str = "paper"
     # Who flies JSBSim: the scenario's scripted pilot, or a game controller through SDL2
-    # (mapped by config/controllers/<controller>.yaml; the scenario then only gives the start).
+    # (mapped by config/controllers/<joystick_map>.yaml; the scenario then only gives the start).
     pilot: Literal["scripted", "joystick"] = "scripted"
-    controller: str = "generic"
+    joystick_map: str = "generic"
     # Simulated seconds per wall second (JSBSim source only; X-Plane runs at its own pace).
     speed: float = Field(default=1.0, gt=0.0, le=1000.0)
     xplane_host: str = "127.0.0.1"
@@ -176,7 +176,10 @@ def add_run_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--scenario", default=None, help="config/scenarios/NAME.yaml (default paper)")
     p.add_argument("--pilot", choices=["scripted", "joystick"], default=None)
     p.add_argument(
-        "--controller", default=None, help="config/controllers/NAME.yaml (default generic)"
+        "--joystick-map",
+        dest="joystick_map",
+        default=None,
+        help="--pilot joystick: config/controllers/NAME.yaml (default generic)",
     )
     p.add_argument("--speed", type=float, default=None, help="simulated s per wall s")
     p.add_argument("--xplane-host", dest="xplane_host", default=None)

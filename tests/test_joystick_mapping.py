@@ -121,7 +121,7 @@ def test_the_cli_gives_the_one_line_config_error_and_exit_2(tmp_path: Path) -> N
     bad = tmp_path / "bad-stick.yaml"
     bad.write_text(GENERIC.read_text().replace("expo: 0.2", "expo: 2", 1))
     for args, where in (
-        (["--controller", str(bad)], f"{bad}: controls.aileron.expo"),
+        (["--joystick-map", str(bad)], f"{bad}: controls.aileron.expo"),
         (["--source", "xplane"], "command line: pilot: a joystick pilot flies JSBSim only"),
     ):
         proc = subprocess.run(

@@ -62,7 +62,7 @@ class JsbsimSide:
             from tactile_hil.config.controllers import load_controller
             from tactile_hil.sim.joystick.pilot import JoystickPilot
 
-            self.pilot = JoystickPilot(load_controller(settings.controller))
+            self.pilot = JoystickPilot(load_controller(settings.joystick_map))
         self.flight = JsbsimFlight(
             load_aircraft(settings.aircraft), load_scenario(settings.scenario)
         )

@@ -105,7 +105,7 @@ def mapping_yaml(mapping: ControllerMapping, path: str) -> str:
     """The file ``calibrate`` writes to ``path``: the mapping, with a header saying what it is."""
     header = (
         "# Written by `tactile-hil joystick calibrate`; fly with\n"
-        f"#   tactile-hil run --pilot joystick --controller {path}\n"
+        f"#   tactile-hil run --pilot joystick --joystick-map {path}\n"
         "# (docs/joystick.md describes every key).\n"
     )
     return header + yaml.safe_dump(mapping.model_dump(), sort_keys=False)

@@ -102,5 +102,5 @@ def calibrate_command(args: argparse.Namespace) -> int:
             device.close()
     mapping = calibrate(base, steps, args.name or out.stem, info.guid, info.name)
     out.write_text(mapping_yaml(mapping, str(out)), encoding="utf-8")
-    print(f"wrote {out}: fly with `tactile-hil run --pilot joystick --controller {out}`")
+    print(f"wrote {out}: fly with `tactile-hil run --pilot joystick --joystick-map {out}`")
     return 0
