@@ -84,7 +84,7 @@ class JsbsimSide:
         return {
             "sim_time_s": round(flight.sim_time_s, 2),
             "steps": flight.steps,
-            "done": flight.done,
+            "done": self.pilot is None and flight.done,  # a joystick flies until stopped
             "rejected_values": flight.rejected_values,
             **({} if self.pilot is None else {"joystick": self.pilot.status()}),
         }
