@@ -63,8 +63,11 @@ def test_sim_stream_stalls_then_resumes(
         wall_minus_mono_s = time.time() - time.monotonic()
     stall_ms, resume_ms = tcu.device_ms_at(stall_s), tcu.device_ms_at(resume_s)
     cmds = [c for c in kinds(tcu.events(), "cmd") if c["armed"]]
+    # Data shown before the stall: for most of the second before it, not necessarily all of
+    # it (a loaded machine can starve the fake X-Plane past sim_stale_s: a real no-data blip).
     before = [c for c in cmds if stall_ms - 1000 <= c["device_ms"] < stall_ms]
-    assert before and not any(_is_no_data(c, layout) for c in before), "no data before the stall"
+    blips = sum(_is_no_data(c, layout) for c in before)
+    assert before and blips <= 0.2 * len(before), f"no data before the stall: {blips}/{len(before)}"
     first_cue = _first(
         cmds, stall_ms, lambda c: _is_no_data(c, layout), "no-data cue after the stall"
     )

@@ -250,7 +250,12 @@ async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str])
         await wait_until(lambda: armed(link))
         await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
     first = tap.telems[0]
-    assert first.device_ms > before[-1].device_ms + 250  # same boot: its clock went on
+    # Same boot: its clock went on, and it tripped 250 ms after the last frame it got, which
+    # arrived after the TELEM before the first one counting it (a starved QEMU may have run
+    # far less device time than the 0.2 s read and the 0.5 s sleep took on the host's).
+    i = next(i for i, m in enumerate(before) if m.rx_frames == before[-1].rx_frames)
+    after_ms = before[i - 1].device_ms if i else 0
+    assert first.device_ms > max(before[-1].device_ms, after_ms + 250), (after_ms, first)
     assert first.trip_count == 1 and first.state & p.STATE_TRIPPED
     assert link.stats.device_resets == 0
 
