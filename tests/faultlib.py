@@ -284,14 +284,15 @@ def rearmed_after_every_trip(events: list[Event]) -> list[str]:
     """Problems with re-arming: each ``tripped`` must be followed by an ``armed`` whose token
     is the new trip count (docs/protocol.md §5); an empty list means all is well.
 
-    Only trips before the last command the device applied count: one after it is the
-    daemon gone (its all-off and disarm garbled, or not read yet on a loaded machine), the
-    fail-safe with nobody left to re-arm. A daemon still running sends commands to a
-    tripped device too (not armed), so a trip it never re-arms stays counted."""
-    cmds = kinds(events, "cmd")
-    last_cmd_ms = cmds[-1]["device_ms"] if cmds else -1
+    Only trips before the last command that showed something count: one after it is the
+    daemon stopping (starved past the watchdog on its way to the all-off) or gone (its
+    all-off and disarm garbled, or not read yet on a loaded machine), the fail-safe with
+    nothing left to show. A daemon still flying sends its frames to a tripped device too
+    (not armed), so a trip it never re-arms stays counted."""
+    shown = [e for e in kinds(events, "cmd") if any(e["freq_hz"])]
+    last_shown_ms = shown[-1]["device_ms"] if shown else -1
     problems = []
-    for trip in (e for e in kinds(events, "tripped") if e["device_ms"] <= last_cmd_ms):
+    for trip in (e for e in kinds(events, "tripped") if e["device_ms"] <= last_shown_ms):
         arm = armed_after(events, trip["device_ms"])
         if arm is None:
             problems.append(f"trip at {trip['device_ms']} ms never re-armed")

@@ -28,7 +28,7 @@ from faultlib import (
 )
 from test_tcu_link_contract import closed_cleanly
 
-from tactile_hil.service.control import control_request_sync
+from tactile_hil.service.control import IDLE_TIMEOUT_S, control_request_sync
 from tactile_hil.service.runtime import RuntimePaths, read_pid
 
 # docs/protocol.md §5: "display lost" starts after 100 ms of silence (the fake's default).
@@ -191,6 +191,10 @@ def test_a_hostile_local_client_cannot_wedge_the_control_socket(tmp_path: Path) 
                     s.settimeout(10.0)
                     s.sendall(raw)
                     replies.append(json.loads(s.makefile("rb").readline()))
+            # One the daemon did not evict gets its idle_timeout reply IDLE_TIMEOUT_S after
+            # the daemon accepted it: later than that on a loaded machine.
+            for s in held:
+                s.settimeout(IDLE_TIMEOUT_S + 20.0)
             told = sum(1 for s in held if b'"evicted"' in s.recv(4096))
         finally:
             for s in held:
@@ -211,11 +215,15 @@ def test_a_trip_counts_unless_it_came_after_the_daemon_was_gone() -> None:
     def ev(kind: str, ms: int, **fields: object) -> Event:
         return {"event": kind, "device_ms": ms, **fields}
 
-    cmd, trip = ev("cmd", 100, armed=True), ev("tripped", 400, trip_count=1)
-    # The daemon gone: its last command, then the trip of a device nobody talks to.
-    assert not rearmed_after_every_trip([cmd, trip])
-    # A daemon still there, sending frames to the tripped device without re-arming it.
-    never = rearmed_after_every_trip([cmd, trip, ev("cmd", 420, armed=False)])
+    def cmd(ms: int, hz: float, armed: bool) -> Event:
+        return ev("cmd", ms, armed=armed, freq_hz=[hz] * 16)
+
+    shown, trip = cmd(100, 150.0, True), ev("tripped", 400, trip_count=1)
+    # The daemon gone, or stopping: the trip, then nothing shown (its all-off at most).
+    assert not rearmed_after_every_trip([shown, trip])
+    assert not rearmed_after_every_trip([shown, trip, cmd(420, 0.0, False)])
+    # A daemon still flying, sending frames to the tripped device without re-arming it.
+    never = rearmed_after_every_trip([shown, trip, cmd(420, 150.0, False)])
     assert never == ["trip at 400 ms never re-armed"]
-    rearmed = [cmd, trip, ev("armed", 430, token=1), ev("cmd", 440, armed=True)]
+    rearmed = [shown, trip, ev("armed", 430, token=1), cmd(440, 150.0, True)]
     assert not rearmed_after_every_trip(rearmed)

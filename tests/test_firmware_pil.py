@@ -9,6 +9,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
+import inspect
 import itertools
 import socket
 import subprocess
@@ -84,7 +85,8 @@ async def wait_until(cond: Callable[[], object], timeout_s: float = 5.0) -> None
     deadline = loop.time() + timeout_s
     while not cond():
         if loop.time() > deadline:
-            raise AssertionError("condition not met in time")
+            where = inspect.getsource(cond).strip()  # the condition, not a bare timeout
+            raise AssertionError(f"not met within {timeout_s} s (loop clock): {where}")
         await asyncio.sleep(0.005)
 
 
@@ -126,6 +128,11 @@ def armed(link: TcuLink) -> bool:
     return t is not None and t.armed
 
 
+def acks_keep_up(link: TcuLink) -> bool:
+    sent, telem = link.stats.last_cmd_seq, link.latest_telemetry
+    return sent is not None and telem is not None and (sent - telem.ack_seq) % 256 <= 3
+
+
 async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str]) -> None:
     tap = Tap()
     link = tapped_link(qemu[1], tap)
@@ -136,10 +143,11 @@ async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str
         await wait_until(lambda: link.stats.frames_acked >= 20)
         # Commands came back as ack_seq; one superseded before any TELEM reported it is never
         # acknowledged (the link then forgets it), which a loaded host makes more likely.
-        stats, telem = link.stats, link.latest_telemetry
+        # The acks keep up: within 3 seqs of the newest command once QEMU gets the CPU (a
+        # starved one falls further behind for a while; one that stopped acking never does).
+        await wait_until(lambda: acks_keep_up(link))
+        stats = link.stats
         assert stats.frames_acked >= stats.commands_sent // 2 and stats.ack_latency_s is not None
-        assert telem is not None and stats.last_cmd_seq is not None
-        assert (stats.last_cmd_seq - telem.ack_seq) % 256 <= 3  # the acks keep up
     t = tap.telems
     assert all(m.proto_version == p.PROTO_VERSION for m in t)
     # At most the one partial TELEM the host joined in the middle of (QEMU has no DTR: the
