@@ -215,6 +215,14 @@ class FakeXPlane:
         return after <= t < after + float(self.args.stall_for)
 
 
+def _identity(spec: str) -> str:
+    try:
+        identity_values(spec)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from exc
+    return spec
+
+
 def _address(text: str) -> tuple[str, int]:
     host, _, port = text.rpartition(":")
     return (host or "127.0.0.1", int(port))
@@ -247,7 +255,8 @@ def parser() -> argparse.ArgumentParser:
         help="with --data-to, also send this dataref as a DREF+ row (Dataref Read/Write)",
     )  # fmt: skip
     p.add_argument(
-        "--identity", action="append", default=None, metavar="ICAO|PATH[|VNE,VS,VSO,VFE,GPOS,GNEG]",
+        "--identity", action="append", default=None, type=_identity,
+        metavar="ICAO|PATH[|VNE,VS,VSO,VFE,GPOS,GNEG]",
         help="the aircraft it names (acf_ICAO, acf_relative_path, V-speeds); repeat with "
         f"--change-after (default {DEFAULT_IDENTITY})",
     )  # fmt: skip
