@@ -4,7 +4,8 @@
 # A typo or a bad value stops the program with the file, the key and the reason.
 
 source: jsbsim          # jsbsim | xplane | jsbsim+xplane (docs/design.md, modes)
-aircraft: c172p         # config/aircraft/NAME.yaml, or a path to such a file
+aircraft: c172p         # config/aircraft/NAME.yaml or a path to one; auto (source xplane,
+                        # its default there): the file matching X-Plane's aircraft
 scenario: paper         # config/scenarios/NAME.yaml (JSBSim sources only)
 speed: 1.0              # simulated s per wall s, (0, 1000] (JSBSim sources only)
 pilot: scripted         # scripted: the scenario flies | joystick: a game controller (source jsbsim)
