@@ -9,9 +9,11 @@ device to show it; a failure says which cue never came.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -102,6 +104,7 @@ def test_the_device_follows_an_independent_xplane(tmp_path: Path, standin: XPlan
             climb,
         )
         assert standin.unknown == set(), "the daemon asked for datarefs X-Plane does not have"
+        assert "sim/aircraft/view/acf_ICAO[39]" in standin.subscribed()  # --aircraft auto
         assert "sim/flightmodel/position/local_vz" in standin.subscribed()
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=30)
@@ -113,3 +116,11 @@ def test_the_device_follows_an_independent_xplane(tmp_path: Path, standin: XPlan
     assert standin.subscribed() == set(), "subscriptions left behind (rate 0 on exit)"
     assert standin.error is None
     assert standin.replies_sent > 0 and standin.ignored_packets == 0
+    (recording,) = (tmp_path / "runs").glob("*.sqlite")
+    with contextlib.closing(sqlite3.connect(recording)) as db:
+        rows = db.execute("SELECT detail_json FROM event WHERE kind = 'aircraft_changed'")
+        changes = [json.loads(row[0]) for row in rows]
+    # --aircraft auto: the stand-in's ICAO code (X-Plane 11: no .acf path) picks c172p.
+    assert [(c["name"], c["how"], c["icao"], c["acf_file"]) for c in changes] == [
+        ("c172p", "matched", "C172", "")
+    ]

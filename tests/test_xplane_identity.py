@@ -42,6 +42,12 @@ def byte_pairs(text: bytes, first: int, size: int) -> list[tuple[int, float]]:
     return [(first + i, float(b)) for i, b in enumerate(padded)]
 
 
+def xp12_reader() -> IdentityReader:
+    reader = IdentityReader(FIRST)
+    reader.path_expected = True  # the version said 12: acf_relative_path exists
+    return reader
+
+
 def feed(reader: IdentityReader, packets: list[bytes]) -> None:
     stats = DecodeStats()
     for pkt in packets:
@@ -61,7 +67,7 @@ def test_out_of_order_replies_over_several_packets_decode() -> None:
     pairs = identity_pairs(b"C172", PATH.encode())
     pairs.append((FIRST + ICAO_BYTES + PATH_BYTES, 158.0))  # acf_Vne
     random.Random(7).shuffle(pairs)
-    reader = IdentityReader(FIRST)
+    reader = xp12_reader()
     packets = [laminar_reply(pairs[i : i + 60]) for i in range(0, len(pairs), 60)]
     feed(reader, packets)
     assert reader.settled(10.0) is None  # first seen now: not settled yet
@@ -74,7 +80,7 @@ def test_out_of_order_replies_over_several_packets_decode() -> None:
 
 def test_a_missing_byte_before_the_nul_holds_the_string_back() -> None:
     pairs = identity_pairs(b"B738", b"")
-    reader = IdentityReader(FIRST)
+    reader = xp12_reader()
     feed(reader, [laminar_reply([p for p in pairs if p[0] != FIRST + 2][:183])])
     assert reader.icao.text() is None and reader.settled(99.0) is None
     feed(reader, [laminar_reply([(FIRST + 2, float(ord("3")))])])
@@ -82,7 +88,7 @@ def test_a_missing_byte_before_the_nul_holds_the_string_back() -> None:
 
 
 def test_bytes_after_the_nul_are_not_waited_for() -> None:
-    reader = IdentityReader(FIRST)
+    reader = xp12_reader()
     feed(reader, [laminar_reply([(FIRST, 70.0), (FIRST + 1, 0.0)])])
     assert reader.icao.text() == "F"
 
@@ -92,7 +98,7 @@ def test_non_ascii_and_signed_bytes_and_non_bytes() -> None:
     text = "Flugzeugé".encode() + b"\xff"
     pairs = byte_pairs(text, FIRST, ICAO_BYTES)
     pairs[8] = (FIRST + 8, -61.0)
-    reader = IdentityReader(FIRST)
+    reader = xp12_reader()
     feed(reader, [laminar_reply(pairs)])
     assert reader.icao.text() == "Flugzeugé\ufffd"
     feed(reader, [laminar_reply([(FIRST, 1.5), (FIRST + 1, 300.0), (FIRST + 2, math.nan)])])
@@ -100,7 +106,7 @@ def test_non_ascii_and_signed_bytes_and_non_bytes() -> None:
 
 
 def test_a_change_is_taken_once_it_has_settled() -> None:
-    reader = IdentityReader(FIRST)
+    reader = xp12_reader()
     feed(reader, [laminar_reply(identity_pairs(b"C172", b"")[:183])])
     reader.settled(0.0)
     assert reader.settled(SETTLE_S) is not None
@@ -111,6 +117,19 @@ def test_a_change_is_taken_once_it_has_settled() -> None:
     assert reader.settled(SETTLE_S + 0.5) is None
     seen = reader.settled(2 * SETTLE_S + 0.6)
     assert seen is not None and seen.icao == "F16"
+
+
+def test_xplane_11_has_no_path_and_nothing_settles_before_the_version() -> None:
+    reader = IdentityReader(FIRST)
+    assert not any("acf_relative_path" in d for _, d in reader.subscriptions())
+    feed(reader, [laminar_reply(byte_pairs(b"C172", FIRST, ICAO_BYTES))])
+    assert reader.settled(0.0) is None and reader.settled(10.0) is None  # version unknown
+    reader.path_expected = False  # X-Plane 11
+    reader.settled(10.0)
+    seen = reader.settled(10.0 + SETTLE_S)
+    assert seen is not None and (seen.icao, seen.acf_path) == ("C172", "")
+    reader.path_expected = True
+    assert sum("acf_relative_path" in d for _, d in reader.subscriptions()) == PATH_BYTES
 
 
 async def test_the_fake_xplane_serves_the_identity_and_changes_aircraft(

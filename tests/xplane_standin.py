@@ -36,6 +36,18 @@ MAX_PAIRS = 183  # (1472 - 5) // 8
 REQUEST = struct.Struct("<4sxii400s")  # 413 bytes
 PAIR = struct.Struct("<if")
 VERSION = 115501  # X-Plane 11.55r1, as sim/version/xplane_internal_version reads
+# The loaded aircraft's ICAO code: byte[40], read element by element, each byte's code
+# as a float, NUL after the last character (X-Plane 11 has no acf_relative_path).
+ICAO = b"C172"
+AIRCRAFT = {
+    **{f"sim/aircraft/view/acf_ICAO[{i}]": float((ICAO + bytes(40))[i]) for i in range(40)},
+    "sim/aircraft/view/acf_Vne": 158.0,  # kias, as Plane Maker's C172 has them
+    "sim/aircraft/view/acf_Vs": 48.0,
+    "sim/aircraft/view/acf_Vso": 40.0,
+    "sim/aircraft/view/acf_Vfe": 85.0,
+    "sim/aircraft/view/acf_Gpos": 3.8,
+    "sim/aircraft/view/acf_Gneg": 1.52,
+}
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,6 +100,7 @@ class Aircraft:
         # seen in body axes: along x sin(pitch), normal cos(pitch) / cos(bank).
         theta = math.radians(pitch)
         return {
+            **AIRCRAFT,
             "sim/version/xplane_internal_version": float(VERSION),
             "sim/flightmodel/position/latitude": self.lat_deg,
             "sim/flightmodel/position/longitude": self.lon_deg,

@@ -30,6 +30,7 @@ log = structlog.get_logger(__name__)
 VERSION_INDEX = 0  # RREF index of sim/version/xplane_internal_version
 FIRST_FIELD_INDEX = 1
 IDENTITY_INDEX = 1000  # the aircraft's identity from here on, far above the fields
+PATH_MAJOR = 12  # the first X-Plane with sim/aircraft/view/acf_relative_path
 DEFAULT_MAJOR = 12  # map used until the version is known (DATA mode without a beacon)
 VERSIONS = (90000, 1_000_000)  # plausible xplane_internal_version values: 9.00 to 99.x
 
@@ -51,9 +52,6 @@ class XPlaneFlight:
     ) -> None:
         self.cfg = cfg
         self.reader = IdentityReader(IDENTITY_INDEX) if identify else None
-        self._identity_subs = (
-            [] if self.reader is None else [(i, d, RATE_HZ) for i, d in self.reader.subscriptions()]
-        )
         self.identity: Identity | None = None
         self.on_aircraft: Callable[[Identity], None] | None = None
         self._maps: dict[str, VersionMap] = {}
@@ -61,6 +59,8 @@ class XPlaneFlight:
         self._major = int(cfg.version) if self._fixed else DEFAULT_MAJOR
         self.vmap = self._map(self._major)
         self._asm = StateAssembler(self.vmap, FIRST_FIELD_INDEX)
+        if self.reader is not None and self._fixed:
+            self.reader.path_expected = self._major >= PATH_MAJOR
         self._publish: Publish | None = None
         # Until the version is known, ask for it once a second (XP12 is
         # sim/version/xplane_internal_version >= 120000).
@@ -83,7 +83,8 @@ class XPlaneFlight:
     def _subscriptions(self) -> Sequence[Subscription]:
         rate = self.cfg.rate_hz
         subs = [(index, dataref, rate) for index, dataref in self._asm.subscriptions]
-        subs += self._identity_subs
+        if self.reader is not None:
+            subs += [(index, dataref, RATE_HZ) for index, dataref in self.reader.subscriptions()]
         if not self._fixed and self.stats.xplane_version is None:
             subs.append(self._version_subscription)
         return subs
@@ -120,6 +121,7 @@ class XPlaneFlight:
             for index, value in pkt.values:
                 if index == VERSION_INDEX and known is None and VERSIONS[0] <= value < VERSIONS[1]:
                     self._use_version(int(value))
+            self._expect_path()
             taken = self._asm.apply_rref(pkt, now_s)
             named = self._identify(pkt, now_s)
         elif isinstance(pkt, DataPacket):  # the link hands over only this mode's kinds
@@ -133,6 +135,15 @@ class XPlaneFlight:
         if taken:
             self._taken_s = now_s
         return taken > 0 or named
+
+    def _expect_path(self) -> None:
+        """Once the version is known: ask for the .acf path if this X-Plane has it."""
+        reader, known = self.reader, self.stats.xplane_version
+        if reader is None or reader.path_expected is not None or known is None:
+            return
+        reader.path_expected = major_of(known) >= PATH_MAJOR
+        if reader.path_expected:
+            self.link.resubscribe_now()
 
     def _identify(self, pkt: RrefReply, now_s: float) -> bool:
         """Hand the identity's pairs to the reader; True if there were any. A newly

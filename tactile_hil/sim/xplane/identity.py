@@ -2,7 +2,8 @@
 
 X-Plane names the loaded aircraft in byte-array datarefs: ``sim/aircraft/view/acf_ICAO``
 (byte[40], the ICAO type code its author entered) and, from X-Plane 12,
-``sim/aircraft/view/acf_relative_path`` (the .acf file's path under the install).
+``sim/aircraft/view/acf_relative_path`` (the .acf file's path under the install: asked
+for only once X-Plane's version says it has one).
 RREF reads an array one element at a time, ``name[i]``, and every value arrives as a
 float32, so a string is one subscription per byte: byte ``i`` comes as the float of its
 code. The string ends at its first NUL. Its V-speeds and load limits are plain floats
@@ -94,12 +95,15 @@ class IdentityReader:
         self.rejected = 0  # values that are not a byte
         self._candidate: tuple[str, str] | None = None
         self._since_s = math.inf
+        # X-Plane 12 has acf_relative_path, 11 does not: None until the version is known.
+        self.path_expected: bool | None = None
 
     def subscriptions(self) -> list[tuple[int, str]]:
         """(RREF index, dataref) of every element this reader reads."""
         subs = [(self.first_index + i, f"{ICAO_DATAREF}[{i}]") for i in range(ICAO_BYTES)]
         base = self.first_index + ICAO_BYTES
-        subs += [(base + i, f"{PATH_DATAREF}[{i}]") for i in range(PATH_BYTES)]
+        if self.path_expected:
+            subs += [(base + i, f"{PATH_DATAREF}[{i}]") for i in range(PATH_BYTES)]
         base += PATH_BYTES
         subs += [(base + i, LIMIT_DATAREFS[name]) for i, name in enumerate(self._names)]
         return subs
@@ -118,12 +122,13 @@ class IdentityReader:
             self._limits[self._names[offset - ICAO_BYTES - PATH_BYTES]] = value
 
     def settled(self, now_s: float) -> Identity | None:
-        """The identity, once its ICAO code is whole and it has not changed for
-        SETTLE_S; else None. A path never answered (X-Plane 11) reads as empty."""
+        """The identity, once the version is known, its ICAO code (and on X-Plane 12 its
+        path) whole and it has not changed for SETTLE_S; else None."""
         icao = self.icao.text()
-        if icao is None:
+        path = self.path.text() if self.path_expected else ""
+        if self.path_expected is None or icao is None or path is None:
             return None
-        candidate = (icao, self.path.text() or "")
+        candidate = (icao, path)
         if candidate != self._candidate:
             # Another aircraft: its limits are the ones that arrive from now on (they
             # come again, with its bytes, well within SETTLE_S), never the last one's.

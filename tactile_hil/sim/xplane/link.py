@@ -328,10 +328,10 @@ class XPlaneLink:
             if silent and now - self._last_sub_s >= self.cfg.silence_s:
                 due = True
             if due and self.target is not None and self.cfg.mode == "rref":
+                self._last_sub_s = now  # first: a resubscribe_now() during the round holds
                 for start in range(0, len(self._subscriptions()), RREF_BATCH):
                     self._subscribe(start)
                     await asyncio.sleep(RREF_BATCH_PAUSE_S)
-                self._last_sub_s = now
                 self._subscribed = frozenset(index for index, _, _ in self._subscriptions())
                 self._asked_in_silence = self._silent
                 self.stats.subscribe_rounds += 1
@@ -390,6 +390,9 @@ class XPlaneLink:
             self._last_sub_s = -math.inf  # subscribe at once
             if self._on_found:
                 self._on_found()
+
+    def resubscribe_now(self) -> None:  # the subscriptions changed: send them at once
+        self._last_sub_s = -math.inf
 
     def unsubscribe(self) -> None:
         """Cancel the current subscriptions now (rate 0), e.g. before they change."""
