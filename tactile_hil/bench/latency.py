@@ -47,6 +47,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tactile_hil.bench.hog import device_priority
 from tactile_hil.bench.probe import spawn_probe
 from tactile_hil.model import AircraftState, Publish, TactileFrame
 from tactile_hil.tcu import protocol as p
@@ -248,6 +249,7 @@ async def measure(
     with tempfile.TemporaryDirectory() as tmp:
         events_path = os.path.join(tmp, "events.jsonl")
         proc = spawn_probe(xbee, events_path)
+        device_priority(proc.pid)  # the TCU (and its radio) as hardware: see the method
         path = await asyncio.to_thread(fake_tcu_pty, proc, PROBE_START_TIMEOUT_S)
         try:
             settings = RunSettings(command_rate_hz=command_rate_hz, live="off")
@@ -321,7 +323,9 @@ def bench_figures(count: int = 40) -> dict[str, object]:
         "motor's true speed reaching 90% of its target (2*pi*112 Hz, from rest); the "
         "_115200 figures add the CMD_ALL's 115200 8N1 wire time a pty does not have; "
         "device time is whole ms floored, so the device stage reads about -0.5 ms where a "
-        "real TCU's next-tick wait adds +0.5 ms"
+        "real TCU's next-tick wait adds +0.5 ms; the probe process (the TCU, and the XBee "
+        "pair's radios) runs SCHED_FIFO 1 where the system allows it, as hardware that the "
+        "host's load does not hold back (the daemon keeps the normal policy)"
     )
     return out
 
