@@ -47,6 +47,8 @@ def test_auto_picks_the_matching_file_then_switches_to_the_fallback(tmp_path: Pa
         recording = daemon.recording()
     assert fallback["name"] == "generic (X-Plane)" and fallback["icao"] == "B738"
     assert fallback["limits"]["vne_kt"] == 340.0  # X-Plane's acf_Vne
+    assert fallback["xplane_limits"]["vfe_kt"] == 250.0  # shown, not a limit of the envelope
+    assert fallback["xplane_limits"]["vs_kt"] is None  # not reported
     assert fallback["limits"]["vs_kt"] == 60.0  # generic.yaml's: X-Plane gave no acf_Vs
     assert "no aircraft file matches ICAO B738, b738.acf" in fallback["warnings"][0]
     assert len(fallback["alerts"]) == 3 and "acf_Vs" in fallback["alerts"][0]

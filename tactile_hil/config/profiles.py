@@ -11,7 +11,7 @@ V-speeds and load limits where it reports them (see :func:`fallback_profile`).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from fnmatch import fnmatchcase
 from pathlib import PureWindowsPath
 from typing import Any, Literal
@@ -58,6 +58,7 @@ class AircraftChoice:
     acf_file: str = ""
     warnings: tuple[str, ...] = ()
     alerts: tuple[str, ...] = ()
+    reported: ReportedLimits | None = None  # what X-Plane said of it (auto only)
 
     def summary(self) -> dict[str, object]:
         """For ``status``, the recording's events and the web view."""
@@ -69,6 +70,7 @@ class AircraftChoice:
             "acf_file": self.acf_file,
             "warnings": list(self.warnings),
             "alerts": list(self.alerts),
+            "xplane_limits": None if self.reported is None else _reported(self.reported),
             "limits": {
                 "vne_kt": a.vne_kt,
                 "vs_kt": a.vs_kt,
@@ -76,6 +78,11 @@ class AircraftChoice:
                 "n_neg_g": a.n_neg_g,
             },
         }
+
+
+def _reported(limits: ReportedLimits) -> dict[str, float | None]:
+    """As JSON can carry it: null for what X-Plane did not report."""
+    return {k: (v if math.isfinite(v) else None) for k, v in asdict(limits).items()}
 
 
 def acf_file_name(acf_path: str) -> str:
@@ -131,14 +138,14 @@ def choose_aircraft(
     acf_file = acf_file_name(acf_path)
     found = match_aircraft(fleet, icao, acf_path)
     if found is not None:
-        return AircraftChoice(found, "matched", icao, acf_file)
+        return AircraftChoice(found, "matched", icao, acf_file, reported=reported)
     aircraft, alerts = fallback_profile(generic, reported)
     who = f"ICAO {icao or '(none)'}, {acf_file or '(no .acf name)'}"
     warning = (
         f"no aircraft file matches {who}: generic profile with X-Plane's own V-speeds "
         "where it reports them"
     )
-    return AircraftChoice(aircraft, "fallback", icao, acf_file, (warning,), alerts)
+    return AircraftChoice(aircraft, "fallback", icao, acf_file, (warning,), alerts, reported)
 
 
 def _positive(value: float) -> float | None:
