@@ -182,7 +182,9 @@ def trip_after(events: list[dict[str, Any]], from_ms: int) -> tuple[dict[str, An
     that led to it and the all-off it caused. A loaded machine can leave an earlier gap of
     100 ms (lost, then restored) or even an earlier trip: those are not this one."""
     trip = first_event([e for e in events if e["device_ms"] >= from_ms], "tripped")
-    upto = [e for e in events if e["device_ms"] <= trip["device_ms"] and e is not trip]
+    # In the log's order, not by device_ms: a late frame in the trip's own millisecond logs a
+    # "display restored" after the trip with the same time.
+    upto = events[: events.index(trip)]
     marks = [e for e in upto if e["event"] in ("display_lost", "display_restored")]
     assert marks and marks[-1]["event"] == "display_lost", ("no display lost before", trip)
     after = [e for e in events if e["device_ms"] >= trip["device_ms"]]
@@ -256,12 +258,12 @@ async def test_watchdog_trips_on_silence_and_rearm_uses_new_token(tcu: Tcu) -> N
     assert rearm["token"] == trip["trip_count"] >= 1
 
 
-# The link repeats a frame for at most frame_max_age_s (0.25 s) after it was submitted, then
-# goes silent, and the device plays "display lost" after 100 ms of silence (docs/protocol.md
-# §5). From the device's first copy of the last frame to its "display lost" that is 350 ms
-# on the device's clock; the bound leaves 250 ms for a loaded machine's late writes (ten
-# times the max age would be 2.6 s).
-LOST_AFTER_LAST_FRAME_MS = (100, 600)
+# The link repeats a frame for at most frame_max_age_s (0.25 s) after it was submitted, at
+# the 50 Hz command rate (and once at once, on submit): at most 14 copies, however late the
+# device reads them (a starved fake spreads their arrival over its clock, never adds one);
+# ten times the max age would be 125. Then it goes silent and the device plays "display
+# lost" 100 ms after the last (docs/protocol.md §5).
+MAX_COPIES = int(0.25 * 50) + 2
 LAST_HZ = 222.0
 LAST = TactileFrame(0.0, (TactorCommand(LAST_HZ, 50, 0),) * 16, Cue.DISPLAY)
 
@@ -283,13 +285,12 @@ async def test_a_stale_frame_is_withheld_within_its_max_age(tcu: Tcu) -> None:
         link.submit(LAST)  # the last frame before the loop computing them stalls
         await wait_until(lambda: _tripped_after(tcu.events(), LAST_HZ), timeout_s=10.0)
     events = tcu.events()
-    first = first_event(events, "cmd", freq_hz=[LAST_HZ] * 16)
+    copies = [e for e in events if e["event"] == "cmd" and e["freq_hz"] == [LAST_HZ] * 16]
+    assert 0 < len(copies) <= MAX_COPIES, len(copies)
     # The "display lost" that led to the trip: a loaded machine (or the radio's batching)
     # can leave a 100 ms gap earlier, restored by the next frame.
-    lost, _, _ = trip_after(events, first["device_ms"])
-
-    low, high = LOST_AFTER_LAST_FRAME_MS
-    assert low <= lost["device_ms"] - first["device_ms"] <= high, (first, lost)
+    lost, _, _ = trip_after(events, copies[0]["device_ms"])
+    assert lost["device_ms"] - copies[-1]["device_ms"] >= 100, (copies[-1], lost)
 
 
 class NoisyPort:
