@@ -299,10 +299,25 @@ def test_a_browser_that_stops_reading_does_not_change_the_tick_timing(
     lost = [t for t, e in flight.log.lines if e["event"] == "display_lost" and t > armed]
     # While they hung on (A) the display lapsed no more often than after they were gone
     # (B): on a quiet machine both are 0; a machine loaded beyond its cores lapses without
-    # any browser (the fake TCU starves), so B is the measure of that.
-    with_them = sum(max(silent, armed) <= t < closed for t in lost)
+    # any browser (the fake TCU starves), so B is the measure of that, give or take the one
+    # lapse such a machine can add by chance.
+    start = max(silent, armed)
+    with_them = sum(start <= t < closed for t in lost)
     rate_without = sum(t >= closed for t in lost) / (end - closed)
-    assert with_them <= 2 * rate_without * (closed - max(silent, armed)), (with_them, rate_without)
+    assert with_them <= 2 * rate_without * (closed - start) + 1, (with_them, rate_without)
+    # And the daemon's ticks (its recording, wall clock) never waited on them: a send awaited
+    # in the loop would hold it for the 5 s stall limit; a loaded machine delays ticks by
+    # well under a second, with or without browsers.
+    (run,) = flight.runs.glob("*.sqlite")
+    with RunReader.open(run) as reader:
+        wall_s = reader.columns("tick", ["wall_s"])["wall_s"] - (time.time() - time.monotonic())
+    gap_s, at_s = np.diff(wall_s), wall_s[1:]
+    gaps_with = gap_s[(at_s >= start) & (at_s < closed)]
+    gaps_without = gap_s[at_s >= closed]
+    assert gaps_with.max() <= max(2 * gaps_without.max(), 1.0), (
+        gaps_with.max(),
+        gaps_without.max(),
+    )
 
 
 @pytest.fixture(scope="module")
