@@ -111,9 +111,12 @@ def test_cable_pulled_and_replugged(
     # The watchdog trips on time, every time (also any trip a loaded machine causes).
     assert trips and all(t["since_last_frame_ms"] == WATCHDOG_MS for t in trips), trips
     # Nobody wrote to the device while unplugged: it played "display lost", then tripped.
-    trip = first_after(events, "tripped", int(unplug_s * 1000))
+    # The trip that kept it off is the first after its last arm before the unplug (a loaded
+    # machine's stall can trip it just before, too soon to re-arm it).
+    last_arm = [e for e in kinds(events, "armed") if e["device_ms"] < unplug_s * 1000][-1]
+    trip = first_after(events, "tripped", last_arm["device_ms"])
     assert trip is not None and trip["device_ms"] < replug_ms, trips
-    lost = first_after(events, "display_lost", int(unplug_s * 1000))
+    lost = first_after(events, "display_lost", last_arm["device_ms"])
     assert lost is not None and lost["device_ms"] < trip["device_ms"]
     off = first_after(events, "all_off", trip["device_ms"])
     assert off is not None and off["reason"] == "trip"
