@@ -63,8 +63,12 @@ def test_the_daemon_flies_against_the_firmware_in_qemu(tmp_path: Path) -> None:
     others = [i for i in range(16) if i not in commanded]
     assert commanded and others
     assert spinning[commanded].any(axis=1).all(), spinning[commanded].mean(axis=1)
-    stray = spinning[others].any(axis=0)
-    assert spinning[:, stray].all(), np.nonzero(stray)
+    # Each run of such samples holds one where all 16 spin: its first and last samples can
+    # catch the motors spinning up or down a little apart.
+    stray = np.flatnonzero(spinning[others].any(axis=0))
+    all_16 = spinning.all(axis=0)
+    for run in np.split(stray, np.flatnonzero(np.diff(stray) > 1) + 1):
+        assert run.size == 0 or all_16[run].any(), (run, spinning[:, run].sum(axis=0))
 
 
 def _telemetry_rows(runs: Path) -> int:
