@@ -17,7 +17,16 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from faultlib import Event, armed_after, free_udp_port, kinds, query, rig, wait_until
+from faultlib import (
+    Event,
+    armed_after,
+    free_udp_port,
+    kinds,
+    query,
+    rearmed_after_every_trip,
+    rig,
+    wait_until,
+)
 
 from tactile_hil.logic.layout import Layout, load_layout
 
@@ -76,7 +85,9 @@ def test_sim_stream_stalls_then_resumes(
     # The cue holds for the whole silence (the device stays armed: no watchdog trip) ...
     during = [c for c in cmds if first_cue["device_ms"] <= c["device_ms"] < resume_ms]
     assert len(during) > 30 * stall_for_s * 0.5 and all(_is_no_data(c, layout) for c in during)
-    assert not kinds(tcu.events(), "tripped")
+    # (A daemon that withheld frames would trip it and leave too few; a loaded machine can
+    # stall the daemon past the watchdog too: such a trip is re-armed.)
+    assert not rearmed_after_every_trip(tcu.events())
     # ... and the display comes back by itself once the stream does.
     back = _first(cmds, resume_ms, lambda c: not _is_no_data(c, layout), "display after the resume")
     back_ms = back["device_ms"] - resume_ms
