@@ -12,7 +12,8 @@ from typing import Any
 
 from faultlib import query
 
-from tactile_hil.bench.hostile import Rig, _counted, flood, foreign, fuzz, poison_recovery, rig
+from tactile_hil.bench.fuzzgen import counted_by_daemon
+from tactile_hil.bench.hostile import Rig, flood, foreign, fuzz, poison_recovery, rig
 from tactile_hil.logic.layout import load_layout
 
 LAYOUT = load_layout("default")
@@ -92,7 +93,7 @@ def _settled(r: Rig) -> dict[str, Any] | None:
     """``status`` once the daemon has counted every datagram sent to it."""
     status = r.status()
     assert r.peer is not None
-    if status is None or _counted(status["sim"]["stats"]) != r.peer.sent:
+    if status is None or counted_by_daemon(status["sim"]["stats"]) != r.peer.sent:
         return None
     return status
 

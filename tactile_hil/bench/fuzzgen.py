@@ -8,6 +8,7 @@ import random
 import struct
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import tactile_hil.sim.xplane
 from tactile_hil.sim.xplane.codec import encode_data, encode_dref, encode_rref_reply
@@ -72,3 +73,13 @@ def datagrams(n: int, indices: list[int], seed: int = 11) -> Iterator[bytes]:
                 if k % 2
                 else (encode_dref(f"sim/x{k}[0]", rng.choice(POISON), marker=b"+"))
             )
+
+
+def counted_by_daemon(s: dict[str, Any]) -> int:
+    """The datagrams the daemon's sim stats (``status``) account for, by any outcome."""
+    codec = s["codec"]
+    drops = codec["truncated"] + codec["oversized"] + codec["unknown"] + codec["inconsistent"]
+    return int(
+        s["accepted"] + s["foreign"] + drops + s["unexpected"] + s["unsubscribed"]
+        + s["kernel_dropped"]
+    )  # fmt: skip

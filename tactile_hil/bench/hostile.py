@@ -52,7 +52,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from tactile_hil.bench.fuzzgen import datagrams
+from tactile_hil.bench.fuzzgen import counted_by_daemon, datagrams
 from tactile_hil.bench.xpeer import XPlanePeer
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.logic.layout import Layout, load_layout
@@ -270,27 +270,25 @@ def fuzz(r: Rig, n: int, rate_pps: float = 5000.0) -> dict[str, Any]:
                 time.sleep(max(0.0, start + (k + 1) / rate_pps - time.monotonic()))
     finally:
         other.close()
+    sent_s = time.monotonic() - start
     peer.paused = True  # nothing more: the daemon's count can catch up and be final
-    time.sleep(1.5)
+
+    def all_counted() -> bool:
+        status = r.status()
+        return status is not None and counted_by_daemon(status["sim"]["stats"]) >= peer.sent
+
+    with contextlib.suppress(TransportUnavailable):  # a starved daemon lags: up to 15 s
+        r.wait("every datagram counted", all_counted, 15.0)
     status = r.status()
     failures = r.stderr.read_text(errors="replace").count("handler_failed")
     alive = status is not None and r.daemon.poll() is None
-    counted = 0 if status is None else _counted(status["sim"]["stats"])
+    counted = 0 if status is None else counted_by_daemon(status["sim"]["stats"])
     return {
         "fuzz_datagrams": n,
         "fuzz_crashes": failures + (0 if alive else 1),
         "fuzz_uncounted": peer.sent - counted,
-        "fuzz_rate_pps": round(n / (time.monotonic() - start - 1.5)),
+        "fuzz_rate_pps": round(n / sent_s),
     }
-
-
-def _counted(s: dict[str, Any]) -> int:
-    codec = s["codec"]
-    drops = codec["truncated"] + codec["oversized"] + codec["unknown"] + codec["inconsistent"]
-    return int(
-        s["accepted"] + s["foreign"] + drops + s["unexpected"] + s["unsubscribed"]
-        + s["kernel_dropped"]
-    )  # fmt: skip
 
 
 def reload_gaps(reloads: int) -> dict[str, Any]:
