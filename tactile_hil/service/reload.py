@@ -19,6 +19,7 @@ chooses again for the aircraft X-Plane last named, so edited ``match:`` lists co
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 from collections.abc import Callable, Coroutine
 from typing import TYPE_CHECKING, Any
 
@@ -56,12 +57,20 @@ def choose(settings: RunSettings, identity: Identity | None) -> AircraftChoice:
     return choose_aircraft(fleet, generic, identity.icao, identity.acf_path, identity.limits)
 
 
-def _build(
-    load: SettingsLoader, identity: Identity | None
-) -> tuple[RunSettings, Pipeline, AircraftChoice]:
+Built = tuple[RunSettings, Pipeline, AircraftChoice]
+
+
+def _build(load: SettingsLoader, identity: Identity | None) -> Built:
     settings = load()
     choice = choose(settings, identity)
     return settings, build_pipeline(settings, choice.aircraft), choice
+
+
+def _rechoose(settings: RunSettings, pipeline: Pipeline, identity: Identity | None) -> Built:
+    """Only the aircraft changes: the FLC, the layout and the motor band stay (no rebuild
+    of the FLC's tables, the bulk of a reload's ~100 ms)."""
+    choice = choose(settings, identity)
+    return settings, dataclasses.replace(pipeline, aircraft=choice.aircraft), choice
 
 
 def one_line(exc: BaseException) -> str:
@@ -88,8 +97,12 @@ class Reloader:
         self._spawn(self.switch(), "aircraft")
 
     async def switch(self) -> dict[str, Any]:
-        """Build the profile for the aircraft X-Plane named last, with the settings in use."""
-        return await self._swap(lambda: self.daemon.settings, reload=False)
+        """Choose the profile for the aircraft X-Plane named last, with the settings and
+        the pipeline in use."""
+        daemon = self.daemon
+        return await self._swap(
+            lambda: _rechoose(daemon.settings, daemon.pipeline, self.identity), reload=False
+        )
 
     def request(self) -> None:
         """Start a reload from a signal handler (which cannot await it)."""
@@ -102,13 +115,13 @@ class Reloader:
 
     async def reload(self) -> dict[str, Any]:
         """Re-read every file; keep the old configuration on any error."""
-        return await self._swap(self.load, reload=True)
+        return await self._swap(lambda: _build(self.load, self.identity), reload=True)
 
-    async def _swap(self, load: SettingsLoader, reload: bool) -> dict[str, Any]:
-        async with self._lock:
+    async def _swap(self, build: Callable[[], Built], reload: bool) -> dict[str, Any]:
+        async with self._lock:  # one at a time: the pipeline read in build stays current
             self.daemon.notifier.reloading()
             try:
-                built = await asyncio.to_thread(_build, load, self.identity)
+                built = await asyncio.to_thread(build)
             except Exception as exc:  # the designed path for any mistake: keep the old
                 self.last_error = one_line(exc)
                 if isinstance(exc, ConfigError):
