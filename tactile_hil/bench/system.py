@@ -25,6 +25,7 @@ import argparse
 import asyncio
 import contextlib
 import fcntl
+import gc
 import json
 import os
 import signal
@@ -168,6 +169,7 @@ async def _latencies(port: int, n: int) -> list[float]:
     try:
         daemon = StampedDaemon(settings, build_pipeline(settings), sim)
         link = TcuLink(url_endpoint(fake_tcu_pty(tcu)), on_telemetry=daemon.on_telemetry)
+        gc.freeze()  # as `tactile-hil run` does once it flies (lifecycle.py)
         await asyncio.wait_for(daemon.run(link), timeout=n / RATE_HZ * 3 + 30)
     finally:
         stop_child(tcu)
