@@ -148,6 +148,7 @@ async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str
         await wait_until(lambda: acks_keep_up(link))
         stats = link.stats
         assert stats.frames_acked >= stats.commands_sent // 2 and stats.ack_latency_s is not None
+        flying = list(tap.telems)  # close() then waits for TELEMs after its all-off: coasting
     t = tap.telems
     assert all(m.proto_version == p.PROTO_VERSION for m in t)
     # At most the one partial TELEM the host joined in the middle of (QEMU has no DTR: the
@@ -158,7 +159,7 @@ async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str
     # comes a little later; it never comes early.
     gaps = [b.device_ms - a.device_ms for a, b in zip(t[-40:], t[-39:], strict=False)]
     assert min(gaps) == TELEM_MS and sorted(gaps)[len(gaps) // 2] == TELEM_MS
-    spinning = [m for m in t if m.state & p.STATE_ARMED and min(m.speed_drad_s) > 6500]
+    spinning = [m for m in flying if m.state & p.STATE_ARMED and min(m.speed_drad_s) > 6500]
     assert spinning and all(0 < d <= 250 for m in spinning for d in m.drive_20mv)
     assert t[0].trip_count == 0 and spinning[-1].rx_errors == 0
 
