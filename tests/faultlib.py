@@ -362,6 +362,8 @@ class GarbageProxy:
                     if sock is self._listener:
                         self._accept(sel, peers)
                         continue
+                    if sock not in peers:  # its pair closed it earlier in this batch
+                        continue
                     try:
                         data = sock.recv(65536)
                     except OSError:
