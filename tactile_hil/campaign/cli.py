@@ -96,10 +96,11 @@ def main(args: argparse.Namespace) -> int:
         signal.signal(signal.SIGTERM, previous)
     # The report is of this spec as the present code flies it: rows in the folder from
     # another spec, or keyed by older code, stay on disk but are not summarised.
-    store = ResultStore(args.out)
-    table = store.table({f.key for f in campaign.flights})
+    everything = ResultStore(args.out).table()
+    keys = {f.key for f in campaign.flights}
+    table = everything.filter([key in keys for key in everything.column("key").to_pylist()])
     paths = write_report(table, args.out)
-    others = store.table().num_rows - table.num_rows
+    others = everything.num_rows - table.num_rows
     if others:
         print(f"{others} rows in {args.out} are of other flights (another spec or older code): "
               "not in the summary", file=sys.stderr)  # fmt: skip

@@ -75,19 +75,16 @@ class ResultStore:
         os.replace(tmp, self.parts / name)
         return self.parts / name
 
-    def table(self, keys: set[str] | None = None) -> pa.Table:
-        """Every flight once, sorted by key (the same table whatever engine wrote it); only
-        those of ``keys`` when given."""
+    def table(self) -> pa.Table:
+        """Every flight once, sorted by key (the same table whatever engine wrote it)."""
         files = sorted(self.parts.glob("part-*.parquet")) if self.parts.is_dir() else []
         if not files:
             return SCHEMA.empty_table()
         table = pa.concat_tables([pq.read_table(f, schema=SCHEMA) for f in files])
-        column = table.column("key").to_pylist()
+        keys = table.column("key").to_pylist()
         ok = table.column("status").to_pylist()
         chosen: dict[str, int] = {}
-        for i, (key, status) in enumerate(zip(column, ok, strict=True)):
-            if keys is not None and key not in keys:
-                continue
+        for i, (key, status) in enumerate(zip(keys, ok, strict=True)):
             j = chosen.get(key)
             if j is None or (status == "ok" and ok[j] != "ok"):
                 chosen[key] = i
