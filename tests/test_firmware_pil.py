@@ -28,6 +28,7 @@ from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu.children import stop_child
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.qemu import (
+    INSTRUCTION_CLOCK,
     build_firmware,
     firmware_qemu_command,
     start_qemu_tcu,
@@ -50,13 +51,24 @@ def elf() -> Path:
 MACHINES = ["mps2-an385", "lm3s6965evb"]
 
 
-@pytest.fixture(params=MACHINES)
-def qemu(request: pytest.FixtureRequest) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
-    proc, url = start_qemu_tcu(build_firmware(request.param), machine=request.param)
+def firmware_on(machine: str, *extra: str) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
+    proc, url = start_qemu_tcu(build_firmware(machine), *extra, machine=machine)
     try:
         yield proc, url
     finally:
         stop_child(proc)
+
+
+@pytest.fixture(params=MACHINES)
+def qemu(request: pytest.FixtureRequest) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
+    yield from firmware_on(request.param)
+
+
+@pytest.fixture(params=MACHINES)
+def qemu_counted(request: pytest.FixtureRequest) -> Iterator[tuple[subprocess.Popen[bytes], str]]:
+    """The firmware with its clock counted in instructions: no control update skipped when
+    the host is starved (a skipped one showed as a 28 rad/s higher peak with both cores busy)."""
+    yield from firmware_on(request.param, *INSTRUCTION_CLOCK)
 
 
 @dataclass
@@ -269,6 +281,12 @@ async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str])
     assert link.stats.device_resets == 0
 
 
+def shown_for_ms(telems: list[p.Telem]) -> int:
+    """Device ms from the first TELEM showing motor 0 driven to the last one; 0 before that."""
+    on = next((m.device_ms for m in telems if m.drive_20mv[0] > 0), None)
+    return 0 if on is None else telems[-1].device_ms - on
+
+
 def python_step(controller: int, duration_s: float) -> np.ndarray:
     """Measured speed per ms of the fake TCU's motor for the same step (rad/s)."""
     bank = TactorBank(load_tactor_params("set-a"), n=1, controller=controller)
@@ -278,21 +296,27 @@ def python_step(controller: int, duration_s: float) -> np.ndarray:
 
 @pytest.mark.parametrize("controller", [0, 1, 2, 3])
 async def test_step_response_matches_the_python_fake(
-    qemu: tuple[object, str], controller: int
+    qemu_counted: tuple[object, str], controller: int
 ) -> None:
     tap = Tap()
     params = dataclasses.replace(PARAMS, controller=controller)
-    link = TcuLink(Endpoint(qemu[1], tap.connector(qemu[1])), params=params)
+    url = qemu_counted[1]
+    link = TcuLink(Endpoint(url, tap.connector(url)), params=params)
     async with running(link, Daemon(TactileFrame.all_off(0.0))) as daemon:
         # Step only once armed with PARAMS applied, so the TELEMs around it are 5 ms apart.
         await wait_until(lambda: armed(link) and len(tap.telems) > 10)
         await wait_until(lambda: tap.telems[-1].device_ms - tap.telems[-2].device_ms == TELEM_MS)
         start = len(tap.telems)
         daemon.frame = STEP
-        await wait_until(lambda: len(tap.telems) > start + 350 // TELEM_MS)
-    t = tap.telems[start:]
+        # 350 ms of the device's time from the step it shows, not from when it was set: a
+        # starved host or QEMU may apply it 100 ms of device time later.
+        await wait_until(lambda: shown_for_ms(tap.telems[start:]) >= 350)
+    # From the last TELEM received before the step was set, to 350 ms after the step: not
+    # those close() waits for after its all-off.
+    t = tap.telems[start - 1 :]
     on = next(i for i, m in enumerate(t) if m.drive_20mv[0] > 0)
     assert on > 0  # telemetry from before the step
+    t = [m for m in t if m.device_ms <= t[on].device_ms + 350]
     # The step began between these two TELEMs: take the middle, +-TELEM_MS/2.
     t0 = (t[on - 1].device_ms + t[on].device_ms) / 2
     ms = np.array([m.device_ms - t0 for m in t], dtype=float)
@@ -317,9 +341,10 @@ async def test_step_response_matches_the_python_fake(
     mean = fw[steady, 0].mean() - ref_at[steady].mean()
     # Measured: rms 0.4-1.0 rad/s, peak within 1.3, steady mean within 0.15 rad/s, for all
     # four controllers (the firmware's plant integrates 2 substeps per ms where the Python's
-    # does 20). Once in about 30 runs eq 10 showed 11 rad/s rms: a control update skipped when
-    # QEMU woke the vCPU late. Tolerances, of the 700 rad/s target, leave room for that:
-    # rms 3 %, peak 3 %, steady mean 0.5 %, steady ripple 5 %.
+    # does 20). In QEMU's default clock, about one run in 30 (one in ten with both cores busy)
+    # skipped a control update (eq 10: 11 rad/s rms; a peak 28 rad/s high); the instruction
+    # clock skips none. Tolerances, of the 700 rad/s target: rms 3 %, peak 3 %, steady mean
+    # 0.5 %, steady ripple 5 %.
     assert rms <= 0.03 * target
     assert abs(peak) <= 0.03 * target
     assert abs(mean) <= 0.005 * target

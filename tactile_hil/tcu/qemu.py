@@ -9,7 +9,10 @@ serves that UART as a TCP server, so the daemon's own ``TcuLink`` reaches it wit
 
 Timing: QEMU runs in its default mode, where SysTick follows host time. On a loaded host the
 emulated clock can run slower than the wall clock (0.8x was measured with both cores busy);
-everything the firmware decides is in its own time (``device_ms`` in TELEM).
+everything the firmware decides is in its own time (``device_ms`` in TELEM). A host starved
+for a few ms can also deliver two SysTicks back to back, and the firmware's main loop then runs
+one control update for two plant periods; INSTRUCTION_CLOCK rules that out where a comparison
+needs every update.
 """
 
 from __future__ import annotations
@@ -29,6 +32,12 @@ MACHINE = "mps2-an385"  # the PIL target; firmware/README.md says why
 # QEMU machine -> the make target and build directory of its image of the simulated board.
 IMAGES = {"mps2-an385": "qemu", "lm3s6965evb": "lm3s6965"}
 BUILD_TIMEOUT_S = 120.0  # a clean build takes about 1 s; this only bounds a stuck make
+# The guest clock counted in instructions (1 ns each; idle time follows the host) instead of
+# following the host: a starved host delays the ticks but cannot merge two, so no control
+# update is skipped. The device then runs at 0.75 of real time quiet, 0.5 with both cores
+# busy: right for comparing the firmware's control with the Python model, too slow for
+# ``--tcu qemu`` in front of a pilot.
+INSTRUCTION_CLOCK = ("-icount", "shift=0,sleep=on,align=off")
 START_TIMEOUT_S = 10.0  # QEMU listens within about 0.1 s
 _BIND_ATTEMPTS = 3  # the free port found below can be taken before QEMU binds it
 
