@@ -25,6 +25,10 @@ def test_params_derived_values_match_the_note() -> None:
     assert PARAMS.v_friction_v == pytest.approx(0.875, abs=1e-3)
     assert PARAMS.v_steady_v(700.0) == pytest.approx(2.06, abs=5e-3)
     assert PARAMS.time_to_speed_s(0.98 * 700.0) == pytest.approx(0.0132, abs=1e-4)
+    # From a speed on the way: the rest of the same exponential.
+    rest_of_it = PARAMS.time_to_speed_s(686.0) - PARAMS.time_to_speed_s(300.0)
+    assert PARAMS.time_to_speed_s(686.0, from_rad_s=300.0) == pytest.approx(rest_of_it)
+    assert PARAMS.time_to_speed_s(300.0, from_rad_s=686.0) == 0.0
 
 
 def test_a_typo_in_the_parameter_file_names_file_and_key(tmp_path) -> None:  # type: ignore[no-untyped-def]

@@ -188,6 +188,8 @@ class Sample:
     motor_on_s: float
     reached_s: float
     wire_bytes: int
+    target_rad_s: float  # the speed the device was driving the motor to
+    from_rad_s: float  # the motor's true speed when switched on (0: at rest)
 
     def uart_s(self) -> float:
         """Time of the CMD_ALL on a 115200 8N1 line, s."""
@@ -208,7 +210,7 @@ def analyse(
         sent += [(t, (m, len(data))) for m in decoder.feed(data) if isinstance(m, p.CmdAll)]
     arrivals = [(float(e["t"]), e["on"]) for e in events if e["kind"] == "rx"]
     reached = [
-        (t0 + e["on_ms"] / 1000.0, (e["motor"], t0 + e["ms"] / 1000.0))
+        (t0 + e["on_ms"] / 1000.0, (e["motor"], t0 + e["ms"] / 1000.0, e))
         for e in events
         if e["kind"] == "reached"
     ]
@@ -232,9 +234,9 @@ def analyse(
         hit = next(((t, x) for t, x in reached if t >= t_rx - 2e-3 and x[0] == motor), None)
         if hit is None or not hit[1][1] < t_next:
             continue
-        t_on, (_, t_hit) = hit
+        t_on, (_, t_hit, event) = hit
         stamps = (t_sub - t_pub, t_wr - t_pub, t_rx - t_pub, t_on - t_pub, t_hit - t_pub)
-        samples.append(Sample(*stamps, size))
+        samples.append(Sample(*stamps, size, event["target_rad_s"], event["from_rad_s"]))
     return samples
 
 

@@ -5,7 +5,8 @@ Run as a child process by tactile_hil.bench.latency (``python -m tactile_hil.ben
 stdout), wired as the fake TCU wires them (fake_tcu.wiring, with the emulated XBee pair
 for ``--xbee``), and logs to FILE at SIGTERM, as JSON lines: ``t0`` (the runner's start,
 monotonic s), ``rx`` per CMD_ALL (arrival, device ms, motors on), and ``reached`` per motor
-that went from off to on (device ms of the switch-on and of REACHED of its target).
+that went from off to on (device ms of the switch-on and of REACHED of its target; the
+target and the motor's speed at the switch-on).
 """
 
 from __future__ import annotations
@@ -46,25 +47,27 @@ class ProbeBank:
         self._emit = emit
         self._ms = 0
         self._on = np.zeros(bank.n, dtype=bool)
-        self._tracking: dict[int, tuple[int, float]] = {}  # motor -> (on ms, target)
+        # motor -> (on ms, target, its speed then: a motor still spinning down reaches sooner)
+        self._tracking: dict[int, tuple[int, float, float]] = {}
 
     def advance(self, targets_rad_s: Any, duration_s: float) -> None:
-        start_ms = self._ms
+        on = np.asarray(targets_rad_s) > 0.0
+        speeds = self.bank.true_rad_s.tolist()
+        for i in np.flatnonzero(on & ~self._on).tolist():
+            self._tracking[i] = (self._ms, float(targets_rad_s[i]), speeds[i])
+        self._on = on
         self._ms += round(duration_s * 1000)
         self.bank.advance(targets_rad_s, duration_s)
-        on = np.asarray(targets_rad_s) > 0.0
-        for i in np.flatnonzero(on & ~self._on).tolist():
-            self._tracking[i] = (start_ms, float(targets_rad_s[i]))
-        self._on = on
         if not self._tracking:
             return
         speeds = self.bank.true_rad_s
-        for i, (on_ms, target) in list(self._tracking.items()):
+        for i, (on_ms, target, from_rad_s) in list(self._tracking.items()):
             if targets_rad_s[i] != target:
                 del self._tracking[i]  # switched off or retargeted before it got there
             elif speeds[i] >= REACHED * target:
                 del self._tracking[i]
-                self._emit({"kind": "reached", "motor": i, "on_ms": on_ms, "ms": self._ms})
+                self._emit({"kind": "reached", "motor": i, "on_ms": on_ms, "ms": self._ms,
+                            "target_rad_s": target, "from_rad_s": from_rad_s})  # fmt: skip
 
     def set_controller(self, controller: int, kp: float, ki: float) -> None:
         self.bank.set_controller(controller, kp, ki)

@@ -94,16 +94,21 @@ class TactorParams:
         """Winding current (V − K_T ω)/R, A: no inductance, as in eq 3."""
         return (v - self.k_t_nm_per_a * omega_rad_s) / self.r_ohm
 
-    def time_to_speed_s(self, omega_rad_s: float, v: float | None = None) -> float:
-        """Time from rest to ``omega_rad_s`` at constant ``v`` (default: supply), s.
+    def time_to_speed_s(
+        self, omega_rad_s: float, v: float | None = None, from_rad_s: float = 0.0
+    ) -> float:
+        """Time from ``from_rad_s`` (default: rest) to ``omega_rad_s`` at constant ``v``
+        (default: supply), s.
 
-        t = τ ln(ω_∞ / (ω_∞ − ω)), the minimum-time spin-up of §5 of the physics note;
-        ``math.inf`` if the speed is not reachable at that voltage.
+        t = τ ln((ω_∞ − ω_0) / (ω_∞ − ω)), the minimum-time spin-up of §5 of the physics
+        note; 0 if already there, ``math.inf`` if the speed is not reachable at that voltage.
         """
         omega_inf = self.omega_steady_rad_s(self.v_supply_v if v is None else v)
         if omega_rad_s >= omega_inf:
             return math.inf
-        return self.tau_s * math.log(omega_inf / (omega_inf - omega_rad_s))
+        if from_rad_s >= omega_rad_s:
+            return 0.0
+        return self.tau_s * math.log((omega_inf - from_rad_s) / (omega_inf - omega_rad_s))
 
 
 def load_tactor_params(name: str = "set-a") -> TactorParams:
