@@ -281,6 +281,21 @@ async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str])
     assert link.stats.device_resets == 0
 
 
+def one_arming(telems: list[p.Telem]) -> list[p.Telem]:
+    """The newest unbroken run of armed TELEMs with one trip count: a host starved past the
+    watchdog trips the device, and its re-arm starts the rhythm at a new phase."""
+    runs: list[list[p.Telem]] = []
+    broken = True  # the next armed TELEM starts a run
+    for m in telems:
+        armed_now = bool(m.state & p.STATE_ARMED)
+        if armed_now and (broken or m.trip_count != runs[-1][-1].trip_count):
+            runs.append([])
+        if armed_now:
+            runs[-1].append(m)
+        broken = not armed_now
+    return runs[-1] if runs else []
+
+
 def shown_for_ms(telems: list[p.Telem]) -> int:
     """Device ms from the first TELEM showing motor 0 driven to the last one; 0 before that."""
     on = next((m.device_ms for m in telems if m.drive_20mv[0] > 0), None)
@@ -361,8 +376,8 @@ async def test_rhythm_keeps_its_phase_across_repeated_commands(qemu: tuple[objec
     async with running(link, Daemon(pulses)):
         await wait_until(lambda: armed(link))
         start = len(tap.telems)
-        await wait_until(lambda: len(tap.telems) > start + 900 // TELEM_MS)
-    t = [m for m in tap.telems[start:] if m.state & p.STATE_ARMED]
+        await wait_until(lambda: len(one_arming(tap.telems[start:])) > 900 // TELEM_MS)
+    t = one_arming(tap.telems[start:])
     on = np.array([m.drive_20mv[0] > 0 for m in t])
     ms = np.array([m.device_ms for m in t])
     edges = np.flatnonzero(np.diff(on.astype(int)))  # index before each change
