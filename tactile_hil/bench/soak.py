@@ -40,10 +40,13 @@ SOAK_SCENARIO = "long/soak"
 # changes how often the same code runs, not which code: a leak still shows.
 # The speed-up is chosen per machine: a short flat-out flight measures the rate the daemon
 # sustains here, and the soak flies at SOAK_FRACTION of it, so that the loop keeps slack on
-# a fast or a slow, quiet or shared machine alike.
+# a fast or a slow, quiet or shared machine alike. Half was not enough: on a quiet machine
+# the loop reached 65x flat out (and the recorder wrote no row in that time: its flush thread
+# never got the GIL), and at 33x the loop took 97 % of a core and the recorder dropped 85,000
+# rows; at 20x (one core hogged: 40x flat out) it kept every row with the loop at 71 %.
 PROBE_SPEED = 1000.0  # as fast as it goes (the settings' upper bound)
 PROBE_WALL_S = 20.0
-SOAK_FRACTION = 0.5
+SOAK_FRACTION = 0.3
 MAX_SOAK_WALL_S = 300.0  # a slow machine flies less than 2 h rather than for an hour
 MAX_RSS_GROWTH_MB = 5.0
 SOAK_TICK_RATE_HZ = 25.0
@@ -55,8 +58,8 @@ METHOD = """First the daemon flies the soak scenario flat out (--speed 1000) for
 wall time: the simulated seconds per wall second it reached is soak_sustained_rate_x, what
 this machine sustains. Then the soak: the daemon (tactile-hil run, real process) flies
 config/scenarios/long/soak.yaml (2 h of 10-minute cycles: climbs, descents, turns, the gamma
-and bank limits, speed changes; at most 300 s of wall time) on the c172p at half that rate
-(soak_speed) with 25 logic ticks per simulated second, against the fake TCU process on a
+and bank limits, speed changes; at most 300 s of wall time) on the c172p at 0.3 of that
+rate (soak_speed) with 25 logic ticks per simulated second, against the fake TCU process on a
 pty, recording to a temporary folder, the web view on a free port. The fake TCU runs
 SCHED_FIFO 1 where the system allows it (soak_tcu_priority: fifo, else normal), as the
 microcontroller it stands for is never held back by the host's load; the daemon keeps the
@@ -302,7 +305,8 @@ def failures(figures: dict[str, Any]) -> list[str]:
 
 
 def bench_figures() -> dict[str, object]:
-    """The sustained rate, then the soak at half of it (about 5-6 minutes of wall time)."""
+    """The sustained rate, then the soak at SOAK_FRACTION of it (about 5-6 minutes of wall
+    time)."""
     sustained = sustained_rate_x()
     speed = max(1.0, round(sustained * SOAK_FRACTION, 1))
     stop_at = min(2 * 3600.0, speed * MAX_SOAK_WALL_S)

@@ -16,7 +16,7 @@
   /proc/PID/stat (user + system ticks) over a steady window after start-up, RSS as VmRSS at
   the end and VmHWM (peak). The fake TCU and the fake X-Plane are separate processes and
   not counted. ``daemon_floor_cpu_pct``: the bare receiver above as its own process, fed
-  by the same fake X-Plane at the same rate over the same window.
+  by the same fake X-Plane at the same rate, measured beside the daemon in the same window.
 """
 
 from __future__ import annotations
@@ -188,15 +188,14 @@ def _status_kb(pid: int, key: str) -> int:
     raise KeyError(key)
 
 
-def _cpu_pct(proc: subprocess.Popen[Any], window_s: float) -> tuple[float, int, int]:
-    """CPU % of one core of ``proc`` over ``window_s`` after the warm-up; VmRSS, VmHWM KiB."""
+def _cpu_pcts(procs: list[subprocess.Popen[Any]], window_s: float) -> list[float]:
+    """CPU % of one core of each of ``procs`` over the same ``window_s`` after the warm-up."""
     hz = os.sysconf("SC_CLK_TCK")
     time.sleep(WARMUP_S)
-    c0, t0 = _cpu_ticks(proc.pid), time.monotonic()
+    c0, t0 = [_cpu_ticks(proc.pid) for proc in procs], time.monotonic()
     time.sleep(window_s)
-    c1, t1 = _cpu_ticks(proc.pid), time.monotonic()
-    rss_kb, hwm_kb = _status_kb(proc.pid, "VmRSS"), _status_kb(proc.pid, "VmHWM")
-    return round(100.0 * (c1 - c0) / hz / (t1 - t0), 2), rss_kb, hwm_kb
+    c1, t1 = [_cpu_ticks(proc.pid) for proc in procs], time.monotonic()
+    return [round(100.0 * (b - a) / hz / (t1 - t0), 2) for a, b in zip(c0, c1, strict=True)]
 
 
 def start_daemon(port: int, tmp: str, web: list[str], stdout: int | None) -> subprocess.Popen[str]:
@@ -211,21 +210,21 @@ def start_daemon(port: int, tmp: str, web: list[str], stdout: int | None) -> sub
 
 
 def _daemon_load(port: int, window_s: float) -> dict[str, float]:
+    """The daemon and the bare receiver, both fed by the fake X-Plane on ``port``, measured
+    over one window: the same conditions for both, and one warm-up instead of two."""
     with tempfile.TemporaryDirectory() as tmp:
         proc = start_daemon(port, tmp, ["--web", "off"], subprocess.DEVNULL)
+        floor = subprocess.Popen(
+            [sys.executable, "-m", "tactile_hil.bench.system", "--floor-port", str(port),
+             "--seconds", str(WARMUP_S + window_s + 5.0)],
+            stdout=subprocess.DEVNULL,
+        )  # fmt: skip
         try:
-            cpu, rss_kb, hwm_kb = _cpu_pct(proc, window_s)
+            cpu, floor_cpu = _cpu_pcts([proc, floor], window_s)
+            rss_kb, hwm_kb = _status_kb(proc.pid, "VmRSS"), _status_kb(proc.pid, "VmHWM")
         finally:
+            stop_child(floor, 20.0, signal.SIGINT)
             stop_child(proc, 20.0, signal.SIGINT)
-    floor = subprocess.Popen(
-        [sys.executable, "-m", "tactile_hil.bench.system", "--floor-port", str(port),
-         "--seconds", str(WARMUP_S + window_s + 5.0)],
-        stdout=subprocess.DEVNULL,
-    )  # fmt: skip
-    try:
-        floor_cpu, _, _ = _cpu_pct(floor, window_s)
-    finally:
-        stop_child(floor, 20.0, signal.SIGINT)
     return {
         "daemon_cpu_pct": cpu,
         "daemon_floor_cpu_pct": floor_cpu,
