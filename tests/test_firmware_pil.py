@@ -356,9 +356,9 @@ async def test_step_response_matches_the_python_fake(
     mean = fw[steady, 0].mean() - ref_at[steady].mean()
     # Measured: rms 0.4-1.0 rad/s, peak within 1.3, steady mean within 0.15 rad/s, for all
     # four controllers (the firmware's plant integrates 2 substeps per ms where the Python's
-    # does 20). In QEMU's default clock, about one run in 30 (one in ten with both cores busy)
-    # skipped a control update (eq 10: 11 rad/s rms; a peak 28 rad/s high); the instruction
-    # clock skips none. Tolerances, of the 700 rad/s target: rms 3 %, peak 3 %, steady mean
+    # does 20). In QEMU's default clock about one run in 30 skipped a control update (eq 10:
+    # 11 rad/s rms), and 1 case in 80 with both cores hogged (a peak 28 rad/s high); the
+    # instruction clock skipped none in 160. Tolerances, of the 700 rad/s target: rms 3 %, peak 3 %, steady mean
     # 0.5 %, steady ripple 5 %.
     assert rms <= 0.03 * target
     assert abs(peak) <= 0.03 * target
