@@ -41,9 +41,10 @@ SOAK_SCENARIO = "long/soak"
 # The speed-up is chosen per machine: a short flat-out flight measures the rate the daemon
 # sustains here, and the soak flies at SOAK_FRACTION of it, so that the loop keeps slack on
 # a fast or a slow, quiet or shared machine alike. Half was not enough: on a quiet machine
-# the loop reached 65x flat out (and the recorder wrote no row in that time: its flush thread
-# never got the GIL), and at 33x the daemon took 97 % of a core and the recorder dropped 85,000
-# rows; at 20x (one core hogged: 40x flat out) it kept every row with the daemon at 71 %.
+# the loop reached 65x flat out (and the recorder wrote no row in 13 s of it: its share of
+# rows kept cannot tell the safe rate), and at 33x the daemon took 97 % of a core and the
+# recorder dropped 85,000 rows; at 20x (one core hogged: 40x flat out) it kept every row with
+# the daemon at 71 %.
 PROBE_SPEED = 1000.0  # as fast as it goes (the settings' upper bound)
 PROBE_WALL_S = 20.0
 SOAK_FRACTION = 0.3
