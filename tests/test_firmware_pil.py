@@ -358,8 +358,8 @@ async def test_step_response_matches_the_python_fake(
     # four controllers (the firmware's plant integrates 2 substeps per ms where the Python's
     # does 20). In QEMU's default clock about one run in 30 skipped a control update (eq 10:
     # 11 rad/s rms), and 1 case in 80 with both cores hogged (a peak 28 rad/s high); the
-    # instruction clock skipped none in 160. Tolerances, of the 700 rad/s target: rms 3 %, peak 3 %, steady mean
-    # 0.5 %, steady ripple 5 %.
+    # instruction clock skipped none in 160. Tolerances, of the 700 rad/s target: rms 3 %,
+    # peak 3 %, steady mean 0.5 %, steady ripple 5 %.
     assert rms <= 0.03 * target
     assert abs(peak) <= 0.03 * target
     assert abs(mean) <= 0.005 * target
