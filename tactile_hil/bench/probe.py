@@ -52,9 +52,11 @@ class ProbeBank:
 
     def advance(self, targets_rad_s: Any, duration_s: float) -> None:
         on = np.asarray(targets_rad_s) > 0.0
-        speeds = self.bank.true_rad_s.tolist()
-        for i in np.flatnonzero(on & ~self._on).tolist():
-            self._tracking[i] = (self._ms, float(targets_rad_s[i]), speeds[i])
+        switched_on = np.flatnonzero(on & ~self._on).tolist()
+        if switched_on:  # the speeds only then: this runs at every 1 ms step of the device
+            speeds = self.bank.true_rad_s.tolist()
+            for i in switched_on:
+                self._tracking[i] = (self._ms, float(targets_rad_s[i]), speeds[i])
         self._on = on
         self._ms += round(duration_s * 1000)
         self.bank.advance(targets_rad_s, duration_s)
