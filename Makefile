@@ -6,7 +6,8 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test lint typecheck pytest firmware-test firmware clean bench system-packages
 
-$(STAMP): pyproject.toml
+# The C extension is built by the install: a changed source installs (compiles) again.
+$(STAMP): pyproject.toml setup.py tactile_hil/tactor/_core.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'
@@ -47,5 +48,5 @@ bench: $(STAMP)
 	$(VENV)/bin/tactile-hil bench --json
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) build *.egg-info tactile_hil/tactor/*.so .pytest_cache .mypy_cache .ruff_cache
 	if [ -f firmware/Makefile ]; then $(MAKE) -C firmware clean; fi

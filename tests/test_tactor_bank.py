@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from tactile_hil.tactor.bank import TactorBank
+from tactile_hil.tactor.control import LawConstants, law_step
 from tactile_hil.tactor.params import load_tactor_params
 
 PARAMS = load_tactor_params()
@@ -63,9 +64,9 @@ def test_every_controller_reaches_the_target_with_an_ideal_sensor(controller: in
 
 
 @pytest.mark.parametrize("marks", [0, 8])
-def test_skipped_quiet_ticks_change_nothing(marks: int) -> None:
-    # advance() skips ticks of a bank that is off, at rest and at its fixed point; trace()
-    # computes every tick. Pulses with long rests in between must agree bit for bit.
+def test_one_call_of_many_ticks_is_many_calls_of_one(marks: int) -> None:
+    # advance() runs its ticks in one call of the compiled core, trace() one call a tick.
+    # Pulses with long rests in between must agree bit for bit.
     fast = TactorBank(PARAMS, n=4, marks_per_rev=marks, theta0_rad=np.array([0.0, 1.0, 2.0, 4.0]))
     full = TactorBank(PARAMS, n=4, marks_per_rev=marks, theta0_rad=np.array([0.0, 1.0, 2.0, 4.0]))
     pulse = np.array([700.0, 0.0, 1500.0, 300.0])
@@ -88,25 +89,21 @@ def test_skipped_quiet_ticks_change_nothing(marks: int) -> None:
 
 @pytest.mark.parametrize("marks", [0, 8])
 @pytest.mark.parametrize("controller", [0, 2, 3])
-def test_idle_motors_follow_the_law_tick_by_tick(marks: int, controller: int) -> None:
-    # An idle motor (off, at rest) is not ticked: its values are computed when read. Read at
-    # every tick they must follow law_step from the previous tick's state, and a bank read
-    # only now and then must end in exactly the same state.
-    from tactile_hil.tactor.control import law_step
-
+def test_every_motor_follows_the_law_tick_by_tick(marks: int, controller: int) -> None:
+    # Read at every tick, each motor's law state follows the Python law_step from the
+    # previous tick's state (at rest too), and a bank read only now and then ends in
+    # exactly the same state.
     theta0 = np.array([0.0, 1.0, 2.0, 4.0])
     every = TactorBank(PARAMS, n=4, marks_per_rev=marks, controller=controller, theta0_rad=theta0)
     seldom = TactorBank(PARAMS, n=4, marks_per_rev=marks, controller=controller, theta0_rad=theta0)
     pulse = np.array([700.0, 0.0, 1500.0, 300.0])
-    consts = every._consts
-    idle_ticks = 0
+    consts = LawConstants.from_params(PARAMS, 1e-3)
     for _ in range(2):
         for targets, ms in ((pulse, 50), (np.zeros(4), 300), (pulse * 0.5, 30)):
             for _ in range(ms):
                 before = every.law_states
                 every.advance(targets, 0.001)
                 seldom.advance(targets, 0.001)
-                idle_ticks += sum(every._idle)
                 after, measured, age = every.law_states, every.measured_rad_s, every.measured_age_s
                 for i in range(4):
                     expected = law_step(controller, every.kp, every.ki, consts, targets[i],
@@ -115,4 +112,4 @@ def test_idle_motors_follow_the_law_tick_by_tick(marks: int, controller: int) ->
             assert seldom.law_states == every.law_states
             assert seldom.measured_rad_s.tobytes() == every.measured_rad_s.tobytes()
             assert seldom.measured_age_s.tobytes() == every.measured_age_s.tobytes()
-    assert idle_ticks > 500  # the shortcut was taken
+    assert every.law_states[1].drive_v == 0.0

@@ -98,15 +98,15 @@ def test_encoder_timeout_bound_and_silence() -> None:
     assert enc.read(0.2)[0][0] == 0.0  # 100 ms without an edge
 
 
-def test_hold_period_is_run_period_for_motors_at_rest() -> None:
-    # The bank's shortcut for a bank at rest under 0 V must leave the very same state.
+def test_a_motor_stuck_at_rest_stays_put_exactly() -> None:
+    # The compiled core fills a stuck motor's period without the matrix products
+    # (tactile_hil/tactor/_core.c): the reference must leave exactly that state.
     theta0 = np.array([0.0, 1.0, 2.5, 4.0, 7.0])
-    held = TactorPlant(PARAMS, 5, 1e-3, theta0_rad=theta0)
-    ran = TactorPlant(PARAMS, 5, 1e-3, theta0_rad=theta0)
+    plant = TactorPlant(PARAMS, 5, 1e-3, theta0_rad=theta0)
+    wrapped = np.remainder(theta0, 2.0 * math.pi)
     for _ in range(3):
-        held.hold_period()
-        ran.run_period(np.zeros(5))
-        for a, b in ((held.theta_rad, ran.theta_rad), (held.omega_rad_s, ran.omega_rad_s)):
-            assert a.tobytes() == b.tobytes()
-        assert np.array_equal(held.theta_grid, ran.theta_grid)
-        assert np.array_equal(held.omega_grid, ran.omega_grid)
+        plant.run_period(np.zeros(5))
+        assert plant.theta_rad.tobytes() == wrapped.tobytes()
+        assert plant.omega_rad_s.tobytes() == np.zeros(5).tobytes()
+        assert np.array_equal(plant.theta_grid, np.broadcast_to(wrapped, plant.theta_grid.shape))
+        assert not np.count_nonzero(plant.omega_grid)

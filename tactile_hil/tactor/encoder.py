@@ -38,7 +38,7 @@ class Encoder:
         self.last_edge_us = [-math.inf] * n  # stamp of the newest edge
         self.period_us = [math.inf] * n  # stamp difference of the two newest edges
         self.edge_count = [0.0] * n  # edges seen (float: exact to 2^53)
-        self._per_rad = 1.0 / self.pitch_rad
+        self.per_rad = 1.0 / self.pitch_rad  # marks per radian
 
     def record(self, start_s: float, theta_grid: FloatArray, step_s: float) -> None:
         """Capture the edges of one plant period (``theta_grid`` rows ``step_s`` apart).
@@ -47,7 +47,7 @@ class Encoder:
         first row at or past it; the edge lies between that row and the one before (row 1
         at least), by linear interpolation. The stamp is the µs timer value, floored.
         """
-        per_rad, pitch = self._per_rad, self.pitch_rad
+        per_rad, pitch = self.per_rad, self.pitch_rad
         last_edge, period, count = self.last_edge_us, self.period_us, self.edge_count
         columns: list[list[float]] | None = None
         start_us = start_s * 1e6

@@ -20,8 +20,11 @@ Everything but the sine is linear in (θ0, ω0, u) with u = V − sign(ω)·c/K_
 friction, so the grids are three matrix products with matrices built once: θ_lin = L·s,
 [θ; ω] = M·s − B·sin θ_lin, s = (θ0, ω0, u) per motor. It matches RK4 at 100 kHz within
 0.05 rad/s (tests/test_tactor_plant.py) and costs about 12 numpy calls per millisecond for
-all motors (an RK4 substep alone is about 60), which is what lets 16 motors run well over
-10x faster than real time.
+all motors (an RK4 substep alone is about 60).
+
+This class is the readable reference: TactorBank runs the same arithmetic compiled
+(tactile_hil/tactor/_core.c, handed the matrices and terms built here), and
+tests/test_tactor_core.py holds the two together.
 
 Friction is Karnopp's model: inside |ω| < ``STICK_BAND_RAD_S`` the motor sticks while the
 applied torque (drive minus gravity) is within ±c; it breaks away in the direction of the
@@ -63,10 +66,12 @@ class TactorPlant:
         self.v_max = params.v_supply_v
         tau = params.tau_s
         a_v = params.k_t_nm_per_a / (params.j_kg_m2 * params.r_ohm)  # rad/s² per V
-        self._f_c = params.c_nm / params.j_kg_m2  # rad/s²
-        self._g_m = params.gravity_nm / params.j_kg_m2  # rad/s²
-        self._v_f = self._f_c / a_v  # V: friction as a drive voltage
-        self._a_v = a_v
+        # The terms of eq 3 per unit inertia, and the matrices below: public, because the
+        # compiled core (tactile_hil/tactor/core.py) is handed them and does the same sums.
+        self.friction_rad_s2 = params.c_nm / params.j_kg_m2  # c/J
+        self.gravity_rad_s2 = params.gravity_nm / params.j_kg_m2  # m g r/J
+        self.v_friction_v = self.friction_rad_s2 / a_v  # friction as a drive voltage
+        self.a_rad_s2_per_v = a_v
         rows = substeps + 1
         t = np.arange(rows, dtype=np.float64)[:, None] * self.step_s
         self.t_grid_s = t  # offsets of the grid points inside a period, (substeps+1, 1)
@@ -78,27 +83,24 @@ class TactorPlant:
         trap[np.arange(1, rows), np.arange(1, rows)] = 0.5
         trap[0, 0] = 0.0
         trap *= self.step_s
-        self._trap = trap
+        self.trap_matrix = trap
         # Linear part, exact, with ω_∞ = τ a u: ω_lin = ω0 e^{−t/τ} + τ a u (1 − e^{−t/τ}),
         # θ_lin = θ0 + ω0 τ (1 − e^{−t/τ}) + τ a u (t − τ (1 − e^{−t/τ})).
         omega_lin = np.hstack([np.zeros_like(t), decay, a_v * rise])
         theta_lin = np.hstack([np.ones_like(t), rise, a_v * tau * (t - rise)])
         # Gravity convolution δω_k = −e^{−t_k/τ} ∫_0^{t_k} e^{s/τ} g_m sin θ(s) ds on the grid.
-        gravity = decay * trap * (np.exp(t / tau) * self._g_m).T
+        gravity = decay * trap * (np.exp(t / tau) * self.gravity_rad_s2).T
         # θ itself is θ0 + the trapezoid integral of ω (as before the matrices were folded).
         theta_out = np.hstack([np.ones_like(t), np.zeros_like(t), np.zeros_like(t)])
         theta_out += trap @ omega_lin
-        self._lin = np.vstack([theta_lin, theta_out, omega_lin])  # (3 rows, 3)
-        self._gravity = np.vstack([trap @ gravity, gravity])  # (2 rows, rows)
+        self.lin_matrix = np.vstack([theta_lin, theta_out, omega_lin])  # (3 rows, 3)
+        self.gravity_matrix = np.vstack([trap @ gravity, gravity])  # (2 rows, rows)
         self._rows = rows
         self._state = np.zeros((3, n))  # s = (θ0, ω0, u) of the period being run
         self.theta_rad = np.zeros(n) + theta0_rad
         self.omega_rad_s = np.zeros(n)
         self.theta_grid = np.zeros((rows, n))
         self.omega_grid = np.zeros((rows, n))
-        # With m g r ≤ c a motor at rest under 0 V can never break away (hold_period).
-        self.gravity_sticks = self._g_m <= self._f_c
-        self._holding = False  # the last period was a hold_period
 
     def run_period(self, volts: FloatArray) -> None:
         """Advance every motor by one period at constant drive ``volts`` (clamped to 0..v_max).
@@ -110,7 +112,6 @@ class TactorPlant:
 
     def run_clamped(self, volts: FloatArray) -> None:
         """:meth:`run_period` for ``volts`` already within [0, v_max] (a controller's output)."""
-        self._holding = False
         s = self._state
         # θ is kept in [0, 2π) at period starts: encoder marks sit at multiples of 2π/n, so
         # this shift changes no edge, and sin θ stays accurate over hours of running.
@@ -121,50 +122,34 @@ class TactorPlant:
         forward = not np.count_nonzero(omega0 < STICK_BAND_RAD_S)
         if forward:
             s[1] = omega0
-            np.subtract(volts, self._v_f, out=s[2])
+            np.subtract(volts, self.v_friction_v, out=s[2])
         else:
             in_band = np.abs(omega0) < STICK_BAND_RAD_S
             direction = np.sign(omega0)
             if np.count_nonzero(in_band):
-                applied = self._a_v * volts - self._g_m * np.sin(theta0)
-                stuck = in_band & (np.abs(applied) <= self._f_c)
+                applied = self.a_rad_s2_per_v * volts - self.gravity_rad_s2 * np.sin(theta0)
+                stuck = in_band & (np.abs(applied) <= self.friction_rad_s2)
                 direction = np.where(in_band, np.sign(applied), direction)
                 direction[stuck] = 0.0
                 omega0 = np.where(stuck, 0.0, omega0)
             # A stuck motor (direction 0) gets no net drive and no gravity: it stays put.
             moving = np.abs(direction)
             s[1] = omega0
-            np.multiply(volts - direction * self._v_f, moving, out=s[2])
-        lin = self._lin @ s
+            np.multiply(volts - direction * self.v_friction_v, moving, out=s[2])
+        lin = self.lin_matrix @ s
         rows = self._rows
         sin_theta = np.sin(lin[:rows])  # θ_lin: gravity along it (one Picard step)
         if not forward:
             sin_theta *= moving
-        grids = lin[rows:] - self._gravity @ sin_theta
+        grids = lin[rows:] - self.gravity_matrix @ sin_theta
         theta, omega = grids[:rows], grids[rows:]
         # Karnopp: a motor that reaches zero sticks there for the rest of the period.
         # Row 0 is the start state (0 for a motor breaking away from rest), so test from row 1.
         below = omega[1:] < 0.0 if forward else omega[1:] * direction < 0.0
         if np.count_nonzero(below):
             omega[1:][np.maximum.accumulate(below, axis=0)] = 0.0
-            theta = theta0 + self._trap @ omega
+            theta = theta0 + self.trap_matrix @ omega
         self.omega_grid = omega
         self.theta_grid = theta
         self.theta_rad = theta[-1]
         self.omega_rad_s = omega[-1]
-
-    def hold_period(self) -> None:
-        """Advance a bank whose motors are all at rest with 0 V by one period, exactly.
-
-        Only valid when every motor has ω = 0 and gets 0 V, and ``gravity_sticks``: each
-        motor sticks, so θ and ω stay put; the grids are filled as run_period would. A
-        second period in a row changes nothing at all, so it returns at once.
-        """
-        if self._holding:
-            return
-        self._holding = True
-        theta0 = np.remainder(self.theta_rad, TWO_PI)
-        self.theta_grid = np.broadcast_to(theta0, self.theta_grid.shape)
-        self.omega_grid = np.zeros_like(self.omega_grid)
-        self.theta_rad = theta0
-        self.omega_rad_s = np.zeros_like(self.omega_rad_s)

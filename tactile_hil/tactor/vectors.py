@@ -2,8 +2,9 @@
 
 Written to tests/vectors/tactor-controller.json.
 
-Each case is a closed-loop run of one controller on the emulated tactor (parameter set A),
-recorded tick by tick: the inputs of :func:`tactile_hil.tactor.control.law_step` (target,
+Each case is a closed-loop run of one controller on the emulated tactor (parameter set A, on
+the bank's Python reference core: the vectors come from the readable code), recorded tick by
+tick: the inputs of :func:`tactile_hil.tactor.control.law_step` (target,
 measured speed, its age) and what it returned (drive voltage and the controller state after
 the step). A port replays the inputs in order from a zero state and compares. Regenerate with
 ``python -m tactile_hil.tactor.vectors`` (the test suite checks the file is current).
@@ -49,7 +50,7 @@ TOLERANCE_REL = 1e-4  # for the state values (integral, estimate), relative to m
 
 
 def _case(params: TactorParams, controller: int, marks: int) -> dict[str, Any]:
-    bank = TactorBank(params, n=1, marks_per_rev=marks, controller=controller)
+    bank = TactorBank(params, n=1, marks_per_rev=marks, controller=controller, reference=True)
     steps: list[list[float]] = []
     for target, ms in SCHEDULE:
         for _ in range(ms):
