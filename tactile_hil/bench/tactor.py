@@ -6,8 +6,8 @@
 * ``fake_tcu_realtime_factor``: the same for the fake TCU's device core (rhythm scheduler,
   watchdog, fault tracking, telemetry every 20 ms) with its 16-motor bank, fed a CMD_ALL
   every 20 ms as the daemon's TcuLink does (plant at the fake TCU's 10 kHz): all 16 motors
-  in the display rhythm (50 ms on,
-  200 ms off) at frequencies spread over the motor band; target ≥ 10.
+  in the display rhythm (50 ms on, 200 ms off) at frequencies spread over the motor band;
+  target ≥ 40 (so that a machine three times slower still clears 10).
   ``fake_tcu_realtime_factor_all_on``: the worst case, all 16 in the envelope alert rhythm
   (150/50 ms) at the top of the band, so no motor ever comes to rest.
 * ``tactor_<figure>`` and ``tactor_<figure>_ideal``: the 0 → 700 rad/s step of switch-hold
