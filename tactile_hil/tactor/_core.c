@@ -327,6 +327,10 @@ static PyObject *Core_run(Core *c, PyObject *args) {
     PyObject *targets_seq;
     long long first_tick, count;
     if (!PyArg_ParseTuple(args, "OLL", &targets_seq, &first_tick, &count)) return NULL;
+    if (c->scratch == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "Core was not initialised");
+        return NULL;
+    }
     double stack[64];
     double *targets = c->n <= 64 ? stack : PyMem_Malloc((size_t)c->n * sizeof(double));
     if (targets == NULL) return PyErr_NoMemory();

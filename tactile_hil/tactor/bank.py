@@ -11,7 +11,8 @@ This module is in-process and deterministic: time advances only through :meth:`a
 Speed (the fake TCU runs 16 of these; the bench's ``fake_tcu_realtime_factor``): the ticks
 run in the compiled core (tactile_hil.tactor.core), a whole :meth:`TactorBank.advance` in
 one call, every motor at every tick. ``reference=True`` runs the same ticks on the Python
-plant, encoder and laws instead: the readable reference, 10-20x slower.
+plant, encoder and laws instead: the readable reference (8-16x slower with the motors
+turning, ~130x at rest).
 """
 
 from __future__ import annotations
