@@ -18,7 +18,9 @@ only drives forward, and at rest the friction must be overcome before ω becomes
 Controllers 1 and 2 keep the published laws without anti-windup, so that the issue's
 figures (eq 9 overshoot and saturation, eq 10 wind-up in parameter set B) reproduce.
 Every function here updates one motor with Python floats; the exact arithmetic is
-documented in docs/tactor-control.md (the reference vectors replay it).
+documented in docs/tactor-control.md (the reference vectors replay it). The bank runs a
+compiled copy (tactile_hil/tactor/_core.c) that mirrors it operation for operation: a
+change here is a change there, and tests/test_tactor_core.py fails until both agree.
 """
 
 from __future__ import annotations

@@ -14,6 +14,8 @@ Edges are located on the plant's substep grid by linear interpolation of θ (err
 20 kHz). Only forward rotation is modelled: the half-bridge drive never reverses the motor.
 The state is kept per motor in Python lists and updated with float arithmetic: a motor has
 about one edge per millisecond, and numpy calls on 16-element arrays cost more than the loop.
+This is the reference of the compiled bank core (tactile_hil/tactor/_core.c), which mirrors
+it; tests/test_tactor_core.py compares their stamps.
 """
 
 from __future__ import annotations

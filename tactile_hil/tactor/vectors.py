@@ -4,10 +4,10 @@ Written to tests/vectors/tactor-controller.json.
 
 Each case is a closed-loop run of one controller on the emulated tactor (parameter set A, on
 the bank's Python reference core: the vectors come from the readable code), recorded tick by
-tick: the inputs of :func:`tactile_hil.tactor.control.law_step` (target,
-measured speed, its age) and what it returned (drive voltage and the controller state after
-the step). A port replays the inputs in order from a zero state and compares. Regenerate with
-``python -m tactile_hil.tactor.vectors`` (the test suite checks the file is current).
+tick: the inputs of :func:`tactile_hil.tactor.control.law_step` (target, measured speed, its
+age) and what it returned (drive voltage and the controller state after the step). A port
+replays the inputs in order from a zero state and compares. Regenerate with ``python -m
+tactile_hil.tactor.vectors`` (the test suite checks the file is current).
 """
 
 from __future__ import annotations
