@@ -118,18 +118,23 @@ def test_the_compiled_bank_runs_the_reference_trajectories(
         assert not np.count_nonzero(compiled.true_rad_s)
 
 
-@pytest.mark.parametrize("marks", [0, 8])
-def test_pulses_spin_downs_and_break_aways_on_every_controller(marks: int) -> None:
-    # The cases the sweep may draw seldom, each for certain: from rest to the top of the band
-    # (break-away), a pulse train, spin-downs to rest, all four controllers.
+@pytest.mark.parametrize("sticks", [True, False])
+@pytest.mark.parametrize("substeps", [5, 10, 20])
+@pytest.mark.parametrize("marks", [0, 1, 4, 8])
+def test_pulses_spin_downs_and_break_aways_on_every_controller(
+    marks: int, substeps: int, sticks: bool
+) -> None:
+    # Every combination the sweep may draw seldom, each for certain: from rest to the top
+    # of the band (break-away), a pulse train, spin-downs to rest, all four controllers.
     for controller in range(4):
-        compiled, reference = _pair(PARAMS, marks, controller, 20)
+        compiled, reference = _pair(PARAMS if sticks else SWINGING, marks, controller, substeps)
         for targets, ms in (([2500.0] * N, 30), ([700.0, 0.0] * 8, 60), ([0.0] * N, 200)):
             compiled.advance(targets, ms * 1e-3)
             reference.advance(targets, ms * 1e-3)
             _assert_same(compiled, reference, exact_laws=marks > 0)
-        assert not np.count_nonzero(compiled.true_rad_s)
         assert compiled.law_states[0].drive_v == 0.0
+        if sticks:
+            assert not np.count_nonzero(compiled.true_rad_s)
 
 
 def test_the_extension_is_built_beside_its_source() -> None:
