@@ -235,6 +235,37 @@ async def test_frames_acknowledged_and_telemetry_decoded(tcu: Tcu) -> None:
     assert link.state is LinkState.DOWN
 
 
+@pytest.mark.parametrize("every_s", [0.01, 0.02, None])
+async def test_a_stream_of_frames_carries_the_command_period(every_s: float | None) -> None:
+    """Frames submitted at or above the command rate (100 and 50 Hz) carry the command
+    periods in their own pass, so the link's task does not wake for them; with none
+    submitted, the task keeps the rate by itself. Either way 50 periods a second."""
+    tcu = LocalTcu()
+    await tcu.start()
+    link = make_link(tcu)
+    loop = asyncio.get_running_loop()
+    try:
+        async with running(link, feed=False):
+            link.submit(FRAME)
+            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            start_s, before = loop.time(), link.stats
+            while (now := loop.time()) < start_s + 2.0:
+                if every_s is not None:
+                    link.submit(FRAME)  # the same frame: never sent early as a change
+                await asyncio.sleep(every_s or 0.05)
+            after = link.stats
+    finally:
+        await tcu.kill()
+    periods = sum(getattr(after, k) - getattr(before, k)
+                  for k in ("commands_sent", "heartbeats_sent", "withheld_periods"))  # fmt: skip
+    in_pass = after.pass_periods - before.pass_periods
+    assert 40 <= periods / (now - start_s) <= 52, (periods, now - start_s)
+    if every_s is None:
+        assert in_pass == 0
+    else:  # a loaded machine can make a pass late: then the task sends that period
+        assert in_pass >= 0.6 * periods, (in_pass, periods)
+
+
 async def test_watchdog_trips_on_silence_and_rearm_uses_new_token(tcu: Tcu) -> None:
     await tcu.start()
     link = make_link(tcu)

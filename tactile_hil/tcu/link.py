@@ -103,6 +103,8 @@ class TcuLink:
         self._wake: asyncio.Event | None = None  # set when the port is lost or close() is called
         self._serving = False  # the device session is up: submit may write at once
         self._tick_s = -math.inf  # when the latest command period was sent
+        self._state = LinkState.DOWN  # as the latest period's supervision saw it
+        self._timer: asyncio.Timeout | None = None  # the task's wait for the next period
         self._running = False
         self._done = asyncio.Event()
 
@@ -143,25 +145,33 @@ class TcuLink:
 
         A frame that shows something else than the last one sent goes out at once, at
         most every ``change_gap_s``, not at the next command period: the period alone
-        would add up to 20 ms between sim and skin.
+        would add up to 20 ms between sim and skin. An unchanged frame goes out in this
+        pass when the command period is (nearly) due (Pacer.pass_due), so that a stream
+        of states at or above the command rate never wakes this link's task.
         """
         now = self._now()
-        if not self._outbox.submit(frame, now):
-            return
-        port = self._port
+        changed = self._outbox.submit(frame, now)
+        port, pacer = self._port, self._pacer
         if (
-            port is not None
-            and self._serving
-            and not (port.lost.done() or self._closing.is_set())
-            and now >= self._pacer.early_send_s(self._tick_s)
+            port is None
+            or not self._serving
+            or port.lost.done()
+            or self._closing.is_set()
+            or now < pacer.early_send_s(self._tick_s)
         ):
-            # The pacing allows it: written in this pass (the caller's), not by this link's
-            # task after a wake-up; the command period restarts from here.
-            self._tick(port, now)
-            self._pacer.restart(now)
-            self._pacer.next_period(now)
-        elif self._wake is not None:
-            self._wake.set()
+            if changed and self._wake is not None:
+                self._wake.set()
+            return
+        if not (changed or pacer.pass_due(now)):
+            return
+        pacer.restart(now)  # the frame goes now; the command period restarts from here
+        # Written in this pass (the caller's), not by this link's task after a wake-up.
+        self._period(port, now)
+        self._stats.pass_periods += 1
+        timer = self._timer
+        if timer is not None and not timer.expired():  # the task's wait moves on too
+            loop = asyncio.get_running_loop()
+            timer.reschedule(loop.time() + pacer.task_due_s() - now)
 
     def retarget(self, endpoint: Endpoint) -> None:
         """Reach the TCU at ``endpoint`` from now on (a restarted child's new pty or port):
@@ -268,7 +278,7 @@ class TcuLink:
     async def _serve(self, port: Port) -> None:
         pacer = self._pacer
         pacer.restart(self._now())
-        state = LinkState.CONNECTING
+        self._state = LinkState.CONNECTING
         wake = self._wake = asyncio.Event()
         port.lost.add_done_callback(lambda _: wake.set())
         # Nothing but HELLO until the device answers as a TCU (docs/protocol.md §4). A device
@@ -281,39 +291,53 @@ class TcuLink:
             self._serving = True
             while not port.lost.done():
                 now = self._now()
-                state = self._supervise(state, now)
-                if sv.reopen_due(self._device.telem_s, self._opened_s, now, self._reopen_after_s):
+                if self._reopen_due(now):
                     log.warning("tcu_reopen", silent_s=self._reopen_after_s)
                     return
-                self._tick(port, now)
+                if now >= pacer.next_s or self._closing.is_set():
+                    self._period(port, now)
                 if self._closing.is_set():
                     await self._drain(port)
                     return
                 if self._retarget.is_set():
                     log.info("tcu_retarget", url=self.url)
                     return
-                pacer.next_period(now)
                 await self._wait_period(port, wake)
             log.warning("tcu_port_lost", error=str(port.lost.result()))
         finally:
             self._serving = False
 
+    def _period(self, port: Port, now_s: float) -> None:
+        """One command period, from this link's task or from a pass in ``submit``."""
+        self._state = self._supervise(self._state, now_s)
+        self._tick(port, now_s)
+        self._pacer.next_period(now_s)
+        if self._wake is not None and self._reopen_due(now_s):
+            self._wake.set()  # the task reopens the port
+
     async def _wait_period(self, port: Port, wake: asyncio.Event) -> None:
-        """Until the next command period (which a write from ``submit`` moves on), or a
-        changed frame that had to wait for the change gap, or the port lost or closing."""
+        """Until the command period is due and no pass took it (Pacer.task_due_s: a pass
+        moves this wait on), a changed frame that had to wait for the change gap, the
+        port lost, closing, retargeting, or the device silent for long enough to reopen."""
         pacer = self._pacer
         wake.clear()  # port loss and close() are checked by the caller, not through this
-        while (remaining := pacer.next_s - self._now()) > 0.0:
+        while (remaining := pacer.task_due_s() - self._now()) > 0.0:
             with contextlib.suppress(TimeoutError):
-                async with asyncio.timeout(remaining):
+                async with asyncio.timeout(remaining) as self._timer:
                     await wake.wait()
+            self._timer = None
             wake.clear()
-            if port.lost.done() or self._closing.is_set():
+            if port.lost.done() or self._closing.is_set() or self._retarget.is_set():
+                return
+            if self._reopen_due(self._now()):
                 return
             if self._outbox.changed:
                 await asyncio.sleep(max(0.0, pacer.early_send_s(self._tick_s) - self._now()))
                 pacer.restart(self._now())  # the changed frame goes now; the period restarts
                 return
+
+    def _reopen_due(self, now_s: float) -> bool:
+        return sv.reopen_due(self._device.telem_s, self._opened_s, now_s, self._reopen_after_s)
 
     def _supervise(self, state: LinkState, now_s: float) -> LinkState:
         new_state = sv.link_state(True, self._device.telem_s, now_s, self._stale_after_s)

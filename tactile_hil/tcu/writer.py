@@ -41,7 +41,14 @@ class Outbox:
 
 class Pacer:
     """The command period: a fixed rate without bursts (a late period is skipped, not made
-    up), restarted when a changed frame goes out early, at most every ``change_gap_s``."""
+    up), restarted when a changed frame goes out early, at most every ``change_gap_s``.
+
+    A period is sent by whichever comes first: a pass of the caller's from a quarter period
+    before it is due (``pass_due``: the period then restarts from the pass), or the link's
+    task a quarter period after (``task_due_s``). With states at or above the command rate
+    a pass always comes first, so the task never wakes; when they stop, the task keeps the
+    rate. Passes between the rate and 4/3 of it are each sent (at most 67 Hz for 50 Hz).
+    """
 
     def __init__(self, period_s: float, change_gap_s: float) -> None:
         self.period_s = period_s
@@ -55,6 +62,12 @@ class Pacer:
         """When the next period starts, after one that started at ``now_s``."""
         self.next_s = max(self.next_s + self.period_s, now_s)
         return self.next_s
+
+    def pass_due(self, now_s: float) -> bool:
+        return now_s >= self.next_s - 0.25 * self.period_s
+
+    def task_due_s(self) -> float:
+        return self.next_s + 0.25 * self.period_s
 
     def early_send_s(self, tick_s: float) -> float:
         """The earliest time a changed frame may follow a tick at ``tick_s``."""
