@@ -94,12 +94,12 @@ def test_the_ack_book_measures_the_latency_and_drops_older_seqs() -> None:
 
 
 def test_the_outbox_reports_only_a_changed_frame() -> None:
-    box = Outbox()
+    box = Outbox(0.25)
     assert box.submit(FRAME, 0.0)  # nothing sent yet: new
     box.sent_tactors = FRAME.tactors
     box.changed = False
     assert not box.submit(FRAME, 0.02)
-    assert box.fresh(0.2, 0.25) and not box.fresh(0.3, 0.25)
+    assert box.fresh(0.2) and not box.fresh(0.3)
 
 
 def test_the_pacer_skips_late_periods_instead_of_bursting() -> None:

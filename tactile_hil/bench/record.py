@@ -39,7 +39,7 @@ def _flight(duration_s: float) -> tuple[list[TickRecord], list[Telemetry]]:
 def _flusher(rec: Recorder, done: threading.Event, cpu_ns: list[int]) -> None:
     start = time.thread_time_ns()
     while not done.is_set():
-        if rec.stats.buffered:
+        if rec.buffered:
             rec.flush()
         else:
             time.sleep(0.001)
@@ -59,7 +59,7 @@ def bench_figures(duration_s: float = 600.0) -> dict[str, object]:
         start, cpu0 = time.perf_counter(), time.process_time()
         flusher.start()
         for tick, tel in zip(ticks, tels, strict=True):
-            while rec.stats.buffered > DEFAULT_MAX_BUFFER // 2:
+            while rec.buffered > DEFAULT_MAX_BUFFER // 2:
                 time.sleep(0.001)
             t0 = time.perf_counter_ns()
             rec.record_tick(tick)

@@ -237,20 +237,26 @@ class Recorder:
         return ("OFF", "NORMAL", "FULL", "EXTRA")[level]
 
     @property
+    def buffered(self) -> int:
+        """Entries not committed yet (buffered or pending a retry): RecorderStats.buffered,
+        without building the whole snapshot."""
+        return (
+            len(self._ticks)
+            + len(self._tels)
+            + len(self._events)
+            + len(self._pend_ticks)
+            + len(self._pend_tels)
+            + len(self._pend_events)
+        )
+
+    @property
     def stats(self) -> RecorderStats:
         return RecorderStats(
             rows_written=self._written,
             rows_dropped=self._dropped_record + self._dropped_flush,
             errors=self._errors,
             last_error=self._last_error,
-            buffered=(
-                len(self._ticks)
-                + len(self._tels)
-                + len(self._events)
-                + len(self._pend_ticks)
-                + len(self._pend_tels)
-                + len(self._pend_events)
-            ),
+            buffered=self.buffered,
             flushes=self._flushes,
             reopens=self._reopens,
             failing=self._failing,
@@ -338,7 +344,7 @@ class Recorder:
         self._errors += 1
         if not self._failing or message != self._last_error:
             log.warning("recording.write_failed", path=str(self.path), error=message,
-                        buffered=self.stats.buffered)  # fmt: skip
+                        buffered=self.buffered)  # fmt: skip
         self._failing = True
         self._last_error = message
 

@@ -28,7 +28,7 @@ from tactile_hil.tcu.session import DeviceSession, Phase
 from tactile_hil.tcu.stats import TcuLinkStats
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Endpoint, Port
-from tactile_hil.tcu.values import command_message, telemetry_from_message
+from tactile_hil.tcu.values import telemetry_from_message
 from tactile_hil.tcu.writer import FrameWriter, Outbox, Pacer
 
 log = structlog.get_logger(__name__)
@@ -42,9 +42,6 @@ XBEE_CHANGE_GAP_S = 0.020
 CONNECT_LOG_EVERY_S = 10.0  # a port that keeps failing to open is logged this often
 SHUTDOWN_DRAIN_S = 0.2  # how long close() waits for what is in flight to leave
 SHUTDOWN_ACK_S = 1.0  # then for a TELEM saying they were applied (a telemetry period if idle)
-# The writer skips a period while this much is still in flight (not taken by the OS, or not
-# acknowledged by the remote radio): more would queue stale commands behind each other.
-MAX_PENDING_BYTES = 2 * 72
 
 
 class TcuLink:
@@ -79,7 +76,6 @@ class TcuLink:
         self.connector = endpoint.connector
         self._clock = clock
         self._stale_after_s = stale_after_s
-        self._frame_max_age_s = frame_max_age_s
         self._backoff = (backoff_min_s, backoff_max_s)
         self._reopen_after_s = None if endpoint.radio else reopen_after_s
         if change_gap_s is None:
@@ -92,7 +88,7 @@ class TcuLink:
         self._decoder = p.FrameDecoder()
         self._stats = TcuLinkStats()
         self._writer = FrameWriter(self._stats)
-        self._outbox = Outbox()
+        self._outbox = Outbox(frame_max_age_s)
         self._device = DeviceSession(self._stats, arm=arm, stale_after_s=stale_after_s)
         self._port: Port | None = None
         self._opened_s = 0.0
@@ -146,32 +142,26 @@ class TcuLink:
         A frame that shows something else than the last one sent goes out at once, at
         most every ``change_gap_s``, not at the next command period: the period alone
         would add up to 20 ms between sim and skin. An unchanged frame goes out in this
-        pass when the command period is (nearly) due (Pacer.pass_due), so that a stream
+        pass when the command period is (nearly) due (Pacer.pass_sends), so that a stream
         of states at or above the command rate never wakes this link's task.
         """
         now = self._now()
         changed = self._outbox.submit(frame, now)
         port, pacer = self._port, self._pacer
-        if (
-            port is None
-            or not self._serving
-            or port.lost.done()
-            or self._closing.is_set()
-            or now < pacer.early_send_s(self._tick_s)
-        ):
+        live = (
+            port is not None and self._serving and not (port.lost.done() or self._closing.is_set())
+        )
+        if not (live and pacer.pass_sends(now, self._tick_s, changed)):
             if changed and self._wake is not None:
-                self._wake.set()
+                self._wake.set()  # the task sends it once the change gap allows
             return
-        if not (changed or pacer.pass_due(now)):
-            return
-        pacer.restart(now)  # the frame goes now; the command period restarts from here
-        # Written in this pass (the caller's), not by this link's task after a wake-up.
+        assert port is not None
+        pacer.restart(now)  # written in this pass, not by the task after a wake-up
         self._period(port, now)
         self._stats.pass_periods += 1
         timer = self._timer
         if timer is not None and not timer.expired():  # the task's wait moves on too
-            loop = asyncio.get_running_loop()
-            timer.reschedule(loop.time() + pacer.task_due_s() - now)
+            timer.reschedule(asyncio.get_running_loop().time() + pacer.task_due_s() - now)
 
     def retarget(self, endpoint: Endpoint) -> None:
         """Reach the TCU at ``endpoint`` from now on (a restarted child's new pty or port):
@@ -310,7 +300,9 @@ class TcuLink:
     def _period(self, port: Port, now_s: float) -> None:
         """One command period, from this link's task or from a pass in ``submit``."""
         self._state = self._supervise(self._state, now_s)
-        self._tick(port, now_s)
+        self._outbox.changed = False  # this period deals with the newest frame, sent or not
+        self._tick_s = now_s
+        self._writer.period(port, now_s, self._outbox, self._device, self._params)
         self._pacer.next_period(now_s)
         if self._wake is not None and self._reopen_due(now_s):
             self._wake.set()  # the task reopens the port
@@ -364,38 +356,6 @@ class TcuLink:
         while not done() and not port.lost.done() and self._now() < deadline:
             await asyncio.sleep(0.005)
         return done()
-
-    # --- one command period ----------------------------------------------------------
-
-    def _tick(self, port: Port, now_s: float) -> None:
-        """What this period sends: PARAMS and ARM when due, then the newest frame."""
-        outbox, device, writer = self._outbox, self._device, self._writer
-        outbox.changed = False  # this tick deals with the newest frame, sent or not
-        self._tick_s = now_s
-        if port.pending_bytes() > MAX_PENDING_BYTES:
-            self._stats.add(skipped_periods=1)
-            return
-        if not device.identified:
-            writer.write(port, device.hello(), "hellos_sent")
-            return
-        if device.telem_s is not None and device.params_due and self._params is not None:
-            writer.write(port, self._params, "params_sent")
-            device.params_due = False
-        fresh = outbox.fresh(now_s, self._frame_max_age_s)
-        arm = device.arm_message(now_s, fresh)
-        if arm is not None:
-            writer.write(port, arm, "arms_sent")
-        choice = sv.what_to_send(fresh, outbox.frame is not None, device.device_armed)
-        if choice is sv.Send.COMMAND:
-            assert outbox.frame is not None
-            seq = writer.write(port, command_message(outbox.frame, 0), "commands_sent")
-            outbox.sent_tactors = outbox.frame.tactors
-            device.acks.sent(seq, now_s)
-            self._stats.last_cmd_seq = seq
-        elif choice is sv.Send.HEARTBEAT:
-            writer.write(port, p.Heartbeat(0), "heartbeats_sent")
-        else:
-            self._stats.add(withheld_periods=1)
 
     # --- what arrives ----------------------------------------------------------------
 

@@ -12,15 +12,18 @@ import dataclasses
 from tactile_hil.model import TactileFrame, TactorCommand
 from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu import supervision as sv
+from tactile_hil.tcu.session import DeviceSession
 from tactile_hil.tcu.stats import TcuLinkStats
 from tactile_hil.tcu.transport import Port
 from tactile_hil.tcu.values import command_message
 
 
 class Outbox:
-    """The newest submitted frame, when it came, and the tactors of the last CMD_ALL sent."""
+    """The newest submitted frame, when it came, and the tactors of the last CMD_ALL sent.
+    A frame older than ``max_age_s`` is not sent (``fresh``)."""
 
-    def __init__(self) -> None:
+    def __init__(self, max_age_s: float) -> None:
+        self.max_age_s = max_age_s
         self.frame: TactileFrame | None = None
         self.frame_s: float | None = None
         self.sent_tactors: tuple[TactorCommand, ...] | None = None
@@ -35,8 +38,8 @@ class Outbox:
         self.changed = self.changed or changed
         return changed
 
-    def fresh(self, now_s: float, max_age_s: float) -> bool:
-        return sv.frame_fresh(self.frame_s, now_s, max_age_s)
+    def fresh(self, now_s: float) -> bool:
+        return sv.frame_fresh(self.frame_s, now_s, self.max_age_s)
 
 
 class Pacer:
@@ -44,7 +47,7 @@ class Pacer:
     up), restarted when a changed frame goes out early, at most every ``change_gap_s``.
 
     A period is sent by whichever comes first: a pass of the caller's from a quarter period
-    before it is due (``pass_due``: the period then restarts from the pass), or the link's
+    before it is due (``pass_sends``: the period then restarts from the pass), or the link's
     task a quarter period after (``task_due_s``). With states at or above the command rate
     a pass always comes first, so the task never wakes; when they stop, the task keeps the
     rate. Passes between the rate and 4/3 of it are each sent (at most 67 Hz for 50 Hz).
@@ -63,8 +66,11 @@ class Pacer:
         self.next_s = max(self.next_s + self.period_s, now_s)
         return self.next_s
 
-    def pass_due(self, now_s: float) -> bool:
-        return now_s >= self.next_s - 0.25 * self.period_s
+    def pass_sends(self, now_s: float, tick_s: float, changed: bool) -> bool:
+        """A pass at ``now_s`` sends: the change gap since the tick at ``tick_s`` is over,
+        and its frame changed or the period is due within a quarter period."""
+        due = now_s >= self.next_s - 0.25 * self.period_s
+        return now_s >= self.early_send_s(tick_s) and (changed or due)
 
     def task_due_s(self) -> float:
         return self.next_s + 0.25 * self.period_s
@@ -72,6 +78,11 @@ class Pacer:
     def early_send_s(self, tick_s: float) -> float:
         """The earliest time a changed frame may follow a tick at ``tick_s``."""
         return tick_s + self.change_gap_s
+
+
+# The writer skips a period while this much is still in flight (not taken by the OS, or not
+# acknowledged by the remote radio): more would queue stale commands behind each other.
+MAX_PENDING_BYTES = 2 * 72
 
 
 class FrameWriter:
@@ -95,3 +106,39 @@ class FrameWriter:
         seq = self.write(port, command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
         self.write(port, p.Arm(0, arm=False, token=0), "arms_sent")
         return seq
+
+    def period(
+        self,
+        port: Port,
+        now_s: float,
+        outbox: Outbox,
+        device: DeviceSession,
+        params: p.Params | None,
+    ) -> None:
+        """What one command period sends: PARAMS and ARM when due, then the newest frame
+        (``outbox.max_age_s`` old at most), a heartbeat, or nothing (counted)."""
+        stats = self._stats
+        if port.pending_bytes() > MAX_PENDING_BYTES:
+            stats.add(skipped_periods=1)
+            return
+        if not device.identified:
+            self.write(port, device.hello(), "hellos_sent")
+            return
+        if device.telem_s is not None and device.params_due and params is not None:
+            self.write(port, params, "params_sent")
+            device.params_due = False
+        fresh = outbox.fresh(now_s)
+        arm = device.arm_message(now_s, fresh)
+        if arm is not None:
+            self.write(port, arm, "arms_sent")
+        choice = sv.what_to_send(fresh, outbox.frame is not None, device.device_armed)
+        if choice is sv.Send.COMMAND:
+            assert outbox.frame is not None
+            seq = self.write(port, command_message(outbox.frame, 0), "commands_sent")
+            outbox.sent_tactors = outbox.frame.tactors
+            device.acks.sent(seq, now_s)
+            stats.last_cmd_seq = seq
+        elif choice is sv.Send.HEARTBEAT:
+            self.write(port, p.Heartbeat(0), "heartbeats_sent")
+        else:
+            stats.add(withheld_periods=1)

@@ -151,7 +151,8 @@ class XPlaneFlight:
         reader = self.reader
         if reader is None:
             return False
-        pairs = [(index, value) for index, value in pkt.values if reader.owns(index)]
+        lo, hi = reader.index_range
+        pairs = [(index, value) for index, value in pkt.values if lo <= index < hi]
         rejected = reader.rejected
         for index, value in pairs:
             reader.apply(index, value)

@@ -58,6 +58,10 @@ class ByteString:
 
     def __init__(self, size: int) -> None:
         self._bytes: list[int | None] = [None] * size
+        # text() of the bytes as they are; recomputed only after a byte changed (the same
+        # bytes come again at RATE_HZ, and settled() asks at every datagram).
+        self._text: str | None = None
+        self._stale = True
 
     def __len__(self) -> int:
         return len(self._bytes)
@@ -66,12 +70,20 @@ class ByteString:
         """Byte ``offset`` is ``value``; False (not taken) if that is no byte."""
         if not (math.isfinite(value) and value == int(value) and -128 <= value <= 255):
             return False
-        self._bytes[offset] = int(value) & 0xFF
+        byte = int(value) & 0xFF
+        if self._bytes[offset] != byte:
+            self._bytes[offset] = byte
+            self._stale = True
         return True
 
     def text(self) -> str | None:
         """The string up to its NUL (or all of it, cut at the array's end); None while a
         byte before the NUL is missing."""
+        if self._stale:
+            self._text, self._stale = self._decode(), False
+        return self._text
+
+    def _decode(self) -> str | None:
         out = bytearray()
         for byte in self._bytes:
             if byte is None:
@@ -92,6 +104,8 @@ class IdentityReader:
         self.path = ByteString(PATH_BYTES)
         self._limits: dict[str, float] = {}
         self._names = tuple(LIMIT_DATAREFS)
+        self.index_range = (first_index, first_index + ICAO_BYTES + PATH_BYTES + len(self._names))
+        self._identity: Identity | None = None  # what settled() built, until a limit changes
         self.rejected = 0  # values that are not a byte
         self._candidate: tuple[str, str] | None = None
         self._since_s = math.inf
@@ -109,7 +123,8 @@ class IdentityReader:
         return subs
 
     def owns(self, index: int) -> bool:
-        return 0 <= index - self.first_index < ICAO_BYTES + PATH_BYTES + len(self._names)
+        lo, hi = self.index_range
+        return lo <= index < hi
 
     def apply(self, index: int, value: float) -> None:
         """Take one RREF pair of an index this reader owns."""
@@ -119,7 +134,10 @@ class IdentityReader:
         elif offset < ICAO_BYTES + PATH_BYTES:
             self.rejected += not self.path.put(offset - ICAO_BYTES, value)
         else:
-            self._limits[self._names[offset - ICAO_BYTES - PATH_BYTES]] = value
+            name = self._names[offset - ICAO_BYTES - PATH_BYTES]
+            if self._limits.get(name) != value:
+                self._limits[name] = value
+                self._identity = None
 
     def settled(self, now_s: float) -> Identity | None:
         """The identity, once the version is known, its ICAO code (and on X-Plane 12 its
@@ -134,9 +152,12 @@ class IdentityReader:
             # come again, with its bytes, well within SETTLE_S), never the last one's.
             self._candidate, self._since_s = candidate, now_s
             self._limits.clear()
+            self._identity = None
         if now_s - self._since_s < SETTLE_S:
             return None
-        return Identity(icao, candidate[1], ReportedLimits(**self._limits))
+        if self._identity is None:
+            self._identity = Identity(icao, path, ReportedLimits(**self._limits))
+        return self._identity
 
 
 DEFAULT_IDENTITY = "C172|Aircraft/Laminar Research/Cessna 172 SP/Cessna_172SP.acf"
