@@ -13,7 +13,6 @@ read back as NaN; +-inf (a margin of a limit that does not bind) is stored as is
 from __future__ import annotations
 
 import dataclasses
-import functools
 import operator
 import struct
 from collections.abc import Callable
@@ -179,23 +178,14 @@ def tactor_row(tick_id: int, rec: TickRecord) -> tuple[Any, ...]:
     return tuple(row)
 
 
-_limit_values = operator.attrgetter("limit", "value", "margin", "proximity", "binds")
-
-
-@functools.cache
-def _samples_struct(limits: int) -> struct.Struct:
-    return struct.Struct(f"<{limits * len(LIMIT_SAMPLE_FIELDS)}d")
-
-
 def limit_samples(ids: list[int], items: tuple[LimitStatus, ...]) -> bytes:
     """One tick's limits as one BLOB: per limit the LIMIT_SAMPLE_FIELDS as little-endian
     float64 (NaN kept). One row per tick instead of one per limit: eight B-tree inserts
     per tick cost the recorder more than the rest of the tick together."""
     values: list[float] = []
     for limit_id, item in zip(ids, items, strict=True):
-        values.append(limit_id)
-        values += _limit_values(item)
-    return _samples_struct(len(ids)).pack(*values)
+        values += (limit_id, item.limit, item.value, item.margin, item.proximity, item.binds)
+    return struct.pack(f"<{len(values)}d", *values)
 
 
 def _padded(values: tuple[float, ...]) -> tuple[float | None, ...]:

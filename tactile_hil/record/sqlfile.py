@@ -76,24 +76,19 @@ def write_batch(
     new_limits: dict[str, int] = {}
     tick_rows, flc_rows, tactor_rows, limit_rows = [], [], [], []
     def_rows: list[tuple[int, str, str]] = []
-    known: dict[tuple[str, ...], list[int]] = {}  # the ids of each set of limit names
     for tick_id, rec in enumerate(ticks, start=first_id):
         tick_rows.append(schema.tick_row(tick_id, rec))
         flc_rows.append(schema.flc_row(tick_id, rec))
         tactor_rows.append(schema.tactor_row(tick_id, rec))
-        limits = rec.envelope.limits
-        names = tuple(item.name for item in limits)
-        ids = known.get(names)
-        if ids is None:
-            ids = known[names] = []
-            for item in limits:
-                limit_id = limit_ids.get(item.name) or new_limits.get(item.name)
-                if limit_id is None:
-                    limit_id = len(limit_ids) + len(new_limits) + 1
-                    new_limits[item.name] = limit_id
-                    def_rows.append((limit_id, item.name, item.unit))
-                ids.append(limit_id)
-        limit_rows.append((tick_id, schema.limit_samples(ids, limits)))
+        ids = []
+        for item in rec.envelope.limits:
+            limit_id = limit_ids.get(item.name) or new_limits.get(item.name)
+            if limit_id is None:
+                limit_id = len(limit_ids) + len(new_limits) + 1
+                new_limits[item.name] = limit_id
+                def_rows.append((limit_id, item.name, item.unit))
+            ids.append(limit_id)
+        limit_rows.append((tick_id, schema.limit_samples(ids, rec.envelope.limits)))
     conn.execute("BEGIN IMMEDIATE")
     try:
         conn.executemany(schema.INSERT_LIMIT_DEF, def_rows)

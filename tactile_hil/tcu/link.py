@@ -101,6 +101,7 @@ class TcuLink:
         self._tick_s = -math.inf  # when the latest command period was sent
         self._state = LinkState.DOWN  # as the latest period's supervision saw it
         self._timer: asyncio.Timeout | None = None  # the task's wait for the next period
+        self._repeat_queued = False  # a repeat waits for the end of the daemon's pass
         self._running = False
         self._done = asyncio.Event()
 
@@ -141,27 +142,43 @@ class TcuLink:
 
         A frame that shows something else than the last one sent goes out at once, at
         most every ``change_gap_s``, not at the next command period: the period alone
-        would add up to 20 ms between sim and skin. An unchanged frame goes out in this
-        pass when the command period is (nearly) due (Pacer.pass_sends), so that a stream
-        of states at or above the command rate never wakes this link's task.
+        would add up to 20 ms between sim and skin. An unchanged frame is repeated right
+        after this pass when the command period is (nearly) due (Pacer.pass_sends), so that
+        a stream of states at or above the command rate never wakes this link's task.
         """
         now = self._now()
         changed = self._outbox.submit(frame, now)
-        port, pacer = self._port, self._pacer
-        live = (
-            port is not None and self._serving and not (port.lost.done() or self._closing.is_set())
-        )
-        if not (live and pacer.pass_sends(now, self._tick_s, changed)):
+        if not (self._live() and self._pacer.pass_sends(now, self._tick_s, changed)):
             if changed and self._wake is not None:
                 self._wake.set()  # the task sends it once the change gap allows
             return
-        assert port is not None
-        pacer.restart(now)  # written in this pass, not by the task after a wake-up
-        self._period(port, now)
+        if changed:
+            self._send_now(now)
+        elif not self._repeat_queued:
+            # A repeat shows nothing new: it goes right after this pass, in the same turn
+            # of the loop (no wake-up), so that the pass itself ends sooner.
+            self._repeat_queued = True
+            asyncio.get_running_loop().call_soon(self._repeat)
+
+    def _live(self) -> bool:
+        port, closing = self._port, self._closing.is_set()
+        return port is not None and self._serving and not (port.lost.done() or closing)
+
+    def _repeat(self) -> None:
+        self._repeat_queued = False
+        if self._live():
+            self._send_now(self._now())
+
+    def _send_now(self, now_s: float) -> None:
+        """A period sent from the daemon's pass, not by the task after a wake-up."""
+        assert self._port is not None
+        self._pacer.restart(now_s)
+        self._period(self._port, now_s)
         self._stats.pass_periods += 1
         timer = self._timer
         if timer is not None and not timer.expired():  # the task's wait moves on too
-            timer.reschedule(asyncio.get_running_loop().time() + pacer.task_due_s() - now)
+            loop_now = asyncio.get_running_loop().time()
+            timer.reschedule(loop_now + self._pacer.task_due_s() - now_s)
 
     def retarget(self, endpoint: Endpoint) -> None:
         """Reach the TCU at ``endpoint`` from now on (a restarted child's new pty or port):
