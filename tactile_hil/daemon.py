@@ -14,7 +14,6 @@ for the recording's wall stamps); everything it calls gets time as an argument.
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import time
 from collections.abc import Coroutine, Sequence
 from dataclasses import dataclass, field
@@ -111,7 +110,6 @@ class Daemon:
         self._sim_fresh = False
         self.link: TcuLink | None = None
         self._capped: asyncio.TimerHandle | None = None  # a pass the tick cap held back
-        self._idle_wait: asyncio.Timeout | None = None  # _idle_passes' wait for silence
         # Fixed for the run, as the speed is (a reload does not change it).
         self._speedup = 1.0 if settings.source == "xplane" else settings.speed
         self.gate = tick_gate(settings, self._speedup)
@@ -202,11 +200,7 @@ class Daemon:
         """One logic tick on the newest state; its frame to the link."""
         link = self.link
         assert link is not None
-        loop = asyncio.get_running_loop()
-        now = self._last_tick_s = loop.time()
-        wait = self._idle_wait
-        if wait is not None and not wait.expired():
-            wait.reschedule(now + LOGIC_IDLE_S)
+        now = self._last_tick_s = asyncio.get_running_loop().time()
         self.gate.tick(now, self.states.version)
         state = self.states.value
         if state is None:
@@ -223,17 +217,12 @@ class Daemon:
             self.recorder.record_tick(rec)
 
     async def _idle_passes(self) -> None:
-        """A pass whenever LOGIC_IDLE_S went by without one: a silent stream goes stale.
-        Each pass moves this wait on (``_pass``), so a flowing stream never wakes it."""
+        """A pass whenever LOGIC_IDLE_S went by without one: a silent stream goes stale."""
         loop = asyncio.get_running_loop()
         # Not `while True`: the loop also ends on the stop flag, not only on cancellation
         # (Python 3.11's asyncio.wait_for can swallow a cancel; this stays safe whatever).
         while not self._stop.is_set():
-            delay_s = max(0.0, self._last_tick_s + LOGIC_IDLE_S - loop.time())
-            with contextlib.suppress(TimeoutError):
-                async with asyncio.timeout(delay_s) as self._idle_wait:
-                    await self._stop.wait()
-            self._idle_wait = None
+            await asyncio.sleep(max(0.0, self._last_tick_s + LOGIC_IDLE_S - loop.time()))
             idle = loop.time() - self._last_tick_s >= LOGIC_IDLE_S
             if idle and self._capped is None and not self._stop.is_set():
                 self._pass()
