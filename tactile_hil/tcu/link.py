@@ -315,7 +315,7 @@ class TcuLink:
             self._serving = False
 
     def _period(self, port: Port, now_s: float) -> None:
-        """One command period, from this link's task or from a pass in ``submit``."""
+        """One command period: from this link's task, or in or right after a pass."""
         self._state = self._supervise(self._state, now_s)
         self._outbox.changed = False  # this period deals with the newest frame, sent or not
         self._tick_s = now_s
