@@ -119,6 +119,26 @@ def test_a_change_is_taken_once_it_has_settled() -> None:
     assert seen is not None and seen.icao == "F16"
 
 
+def test_a_limit_or_a_byte_that_arrives_after_settling_shows_in_the_identity() -> None:
+    """settled() keeps what it built until a byte or a limit changes (it runs at every
+    datagram): a later value is not hidden behind the kept one."""
+    reader = xp12_reader()
+    pairs = identity_pairs(b"C172", b"A/c.acf")
+    feed(reader, [laminar_reply(pairs[:100]), laminar_reply(pairs[100:])])
+    reader.settled(0.0)
+    first = reader.settled(SETTLE_S)
+    assert first is not None and math.isnan(first.limits.vne_kt)
+    assert reader.settled(SETTLE_S + 0.1) is first  # nothing changed: the same object
+    vne_index = FIRST + ICAO_BYTES + PATH_BYTES  # the first limit after the two strings
+    reader.apply(vne_index, 163.0)
+    later = reader.settled(SETTLE_S + 0.2)
+    assert later is not None and later.limits.vne_kt == 163.0
+    feed(reader, [laminar_reply(byte_pairs(b"A/d.acf", FIRST + ICAO_BYTES, PATH_BYTES))])
+    reader.settled(SETTLE_S + 0.3)
+    moved = reader.settled(2 * SETTLE_S + 0.4)
+    assert moved is not None and moved.acf_path == "A/d.acf"
+
+
 def test_xplane_11_has_no_path_and_nothing_settles_before_the_version() -> None:
     reader = IdentityReader(FIRST)
     assert not any("acf_relative_path" in d for _, d in reader.subscriptions())
