@@ -53,8 +53,9 @@ def feed(reader: IdentityReader, packets: list[bytes]) -> None:
     for pkt in packets:
         reply = decode_from_xplane(pkt, stats)
         assert isinstance(reply, RrefReply)
+        lo, hi = reader.index_range
         for index, value in reply.values:
-            assert reader.owns(index)
+            assert lo <= index < hi
             reader.apply(index, value)
     assert stats.dropped == 0
 

@@ -18,7 +18,7 @@ class TcuLinkStats:
     arms_sent: int = 0
     params_sent: int = 0
     skipped_periods: int = 0  # write backlog: nothing sent this period
-    pass_periods: int = 0  # command periods sent in the daemon's pass (submit), not the task's
+    pass_periods: int = 0  # periods sent in or right after the daemon's pass, not by the task
     withheld_periods: int = 0  # armed device, no fresh frame: nothing sent (§5 watchdog)
     frames_acked: int = 0  # CMD_ALL frames whose seq came back as a TELEM ack_seq
     telemetry_received: int = 0

@@ -53,6 +53,8 @@ class Pacer:
     rate. Passes between the rate and 4/3 of it are each sent (at most 67 Hz for 50 Hz).
     """
 
+    LEAD = 0.25  # of a period: how early a pass may send it, and how late the task does
+
     def __init__(self, period_s: float, change_gap_s: float) -> None:
         self.period_s = period_s
         self.change_gap_s = change_gap_s
@@ -69,11 +71,11 @@ class Pacer:
     def pass_sends(self, now_s: float, tick_s: float, changed: bool) -> bool:
         """A pass at ``now_s`` sends: the change gap since the tick at ``tick_s`` is over,
         and its frame changed or the period is due within a quarter period."""
-        due = now_s >= self.next_s - 0.25 * self.period_s
+        due = now_s >= self.next_s - self.LEAD * self.period_s
         return now_s >= self.early_send_s(tick_s) and (changed or due)
 
     def task_due_s(self) -> float:
-        return self.next_s + 0.25 * self.period_s
+        return self.next_s + self.LEAD * self.period_s
 
     def early_send_s(self, tick_s: float) -> float:
         """The earliest time a changed frame may follow a tick at ``tick_s``."""

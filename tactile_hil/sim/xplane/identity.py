@@ -104,6 +104,7 @@ class IdentityReader:
         self.path = ByteString(PATH_BYTES)
         self._limits: dict[str, float] = {}
         self._names = tuple(LIMIT_DATAREFS)
+        # [lo, hi): the RREF indices this reader owns (the caller filters a reply's pairs).
         self.index_range = (first_index, first_index + ICAO_BYTES + PATH_BYTES + len(self._names))
         self._identity: Identity | None = None  # what settled() built, until a limit changes
         self.rejected = 0  # values that are not a byte
@@ -121,10 +122,6 @@ class IdentityReader:
         base += PATH_BYTES
         subs += [(base + i, LIMIT_DATAREFS[name]) for i, name in enumerate(self._names)]
         return subs
-
-    def owns(self, index: int) -> bool:
-        lo, hi = self.index_range
-        return lo <= index < hi
 
     def apply(self, index: int, value: float) -> None:
         """Take one RREF pair of an index this reader owns."""
