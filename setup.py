@@ -1,18 +1,23 @@
-"""The compiled core of the tactor bank; everything else about the package is in pyproject.toml.
+"""The compiled cores; everything else about the package is in pyproject.toml.
 
-``pip install -e .`` (``make .venv/.installed``) builds it in place, next to its source.
--ffp-contract=off: no fused multiply-add, so that the compiled laws round as Python does
-(tactile_hil/tactor/_core.c).
+``pip install -e .`` (``make .venv/.installed``) builds them in place, next to their sources.
+-ffp-contract=off: no fused multiply-add, so that the compiled arithmetic rounds as Python
+does (tactile_hil/tactor/_core.c, tactile_hil/logic/flc/_core.c).
 """
 
 from setuptools import Extension, setup
 
+FLAGS = ["-std=c11", "-Wall", "-Wextra", "-Werror", "-ffp-contract=off"]
+
 setup(
     ext_modules=[
         Extension(
-            "tactile_hil.tactor._core",
-            ["tactile_hil/tactor/_core.c"],
-            extra_compile_args=["-std=c11", "-Wall", "-Wextra", "-ffp-contract=off"],
-        )
+            "tactile_hil.tactor._core", ["tactile_hil/tactor/_core.c"], extra_compile_args=FLAGS
+        ),
+        Extension(
+            "tactile_hil.logic.flc._core",
+            ["tactile_hil/logic/flc/_core.c"],
+            extra_compile_args=FLAGS,
+        ),
     ]
 )

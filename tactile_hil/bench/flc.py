@@ -6,7 +6,9 @@ faster). Single-evaluation timings of the compiled build and of scikit-fuzzy's s
 stays meaningful. Agreement is against scikit-fuzzy's array mode on 10,000 inputs, of
 which 700 sit on the hard places (limit ramps, breakpoints, universe edges, clamping).
 Takes ~20-30 s on 2 cores, most of it scikit-fuzzy (~2 ms per array-mode evaluation,
-spread over the cores in worker processes).
+spread over the cores in worker processes). The compiled ``evaluate`` is also timed against
+``evaluate_python`` (the same tables in Python), back to back and each call after the idle
+wait of a daemon fed at 100 Hz, alternating.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 from numpy.typing import NDArray
 
+from tactile_hil.bench.pipeline import PACED_GAP_S
 from tactile_hil.logic.flc.compiled import CompiledFlc
 from tactile_hil.logic.flc.definition import FlcDefinition, load_flc
 from tactile_hil.model import FlcInputs
@@ -113,6 +116,32 @@ def _interleaved_times(
     return out
 
 
+def _against_python(
+    flc: CompiledFlc, rng: np.random.Generator, rounds: int, paced_calls: int
+) -> dict[str, list[float]]:
+    """Thread CPU µs per call of ``evaluate`` and ``evaluate_python`` on the same inputs:
+    back to back in ``rounds`` alternating rounds, then ``paced_calls`` calls of each, every
+    one after a PACED_GAP_S sleep (cold caches, as in the daemon), the two alternating."""
+    per_round = 4000
+    pool = _as_inputs(agreement_inputs(rng, max(rounds * per_round, paced_calls))[700:])
+    calls = (("c", flc.evaluate), ("py", flc.evaluate_python))
+    out: dict[str, list[float]] = {"c": [], "py": [], "c_paced": [], "py_paced": []}
+    cpu = time.thread_time_ns
+    for r in range(rounds):
+        for key, evaluate in calls:
+            for inputs in pool[r * per_round : (r + 1) * per_round]:
+                c0 = cpu()
+                evaluate(inputs)
+                out[key].append((cpu() - c0) / 1e3)
+    for i, inputs in enumerate(pool[:paced_calls]):
+        for key, evaluate in calls if i % 2 else calls[::-1]:
+            time.sleep(PACED_GAP_S)
+            c0 = cpu()
+            evaluate(inputs)
+            out[f"{key}_paced"].append((cpu() - c0) / 1e3)
+    return out
+
+
 def _batch_rates(flc: CompiledFlc, rng: np.random.Generator) -> list[float]:
     batch = agreement_inputs(rng, 10_000)[700:]
     rates = []
@@ -142,6 +171,7 @@ def bench_figures(
     flc = CompiledFlc(defn)
     rng = np.random.default_rng(20261213)
     t = _interleaved_times(flc, defn, rng, rounds, skfuzzy_per_round)
+    vs = _against_python(flc, rng, rounds, paced_calls=60 * rounds)
     rates = _batch_rates(flc, rng)
     check = agreement_inputs(rng, agreement_random)
     worst = _worst_diff(flc, check)
@@ -150,6 +180,11 @@ def bench_figures(
         "flc_single_median_us": round(med(t["ours"]), 2),
         "flc_single_p99_us": round(float(np.percentile(t["ours"], 99)), 2),
         "flc_single_cpu_median_us": round(med(t["ours_cpu"]), 2),
+        "flc_python_cpu_median_us": round(med(vs["py"]), 2),
+        "flc_speedup_vs_python": round(med(vs["py"]) / med(vs["c"]), 2),
+        "flc_paced_cpu_median_us": round(med(vs["c_paced"]), 2),
+        "flc_python_paced_cpu_median_us": round(med(vs["py_paced"]), 2),
+        "flc_paced_speedup_vs_python": round(med(vs["py_paced"]) / med(vs["c_paced"]), 2),
         "flc_batch_per_s": round(med(rates)),
         "flc_skfuzzy_median_us": round(med(t["theirs"])),
         "flc_skfuzzy_cpu_median_us": round(med(t["theirs_cpu"])),
@@ -159,14 +194,19 @@ def bench_figures(
         "flc_max_abs_diff_freq_hz": float(worst[2]),
         "flc_agreement_n": len(check),
         "method": (
-            "compiled: plain-Python single path (bisect fuzzification over precomputed "
-            "linear pieces, rules as OR-of-ANDs filed under their most selective literal, "
-            "exact continuous centroid from per-term and overlap piecewise-polynomial "
-            "area/moment tables via max-min inclusion-exclusion); numpy batch path on the "
-            "same tables. Speed-up is against stock scikit-fuzzy 0.5 (set inputs, compute(), "
-            f"read outputs) on distinct inputs, interleaved in {rounds} rounds, as a ratio of "
-            "median thread CPU times (the _wall figure: of wall-clock medians); agreement "
-            "against scikit-fuzzy array mode (frozen rule order, identical outputs)."
+            "compiled: single path in C (_core.c) on flat tables built in Python (bisect "
+            "fuzzification over precomputed linear pieces, rules as OR-of-ANDs filed under "
+            "their most selective literal, exact continuous centroid from per-term and "
+            "overlap piecewise-polynomial area/moment tables via max-min inclusion-exclusion); "
+            "numpy batch path on the same tables. Speed-up is against stock scikit-fuzzy 0.5 "
+            "(set inputs, compute(), read outputs) on distinct inputs, interleaved in "
+            f"{rounds} rounds, as a ratio of median thread CPU times (the _wall figure: of "
+            "wall-clock medians); agreement against scikit-fuzzy array mode (frozen rule "
+            "order, identical outputs). flc_python_*: evaluate_python, the same arithmetic in "
+            "Python, per call in thread CPU time against evaluate on the same inputs, back to "
+            f"back in {rounds} alternating rounds of 4000, and flc_*paced*: {60 * rounds} "
+            f"calls of each, every call after a {PACED_GAP_S * 1e3:g} ms sleep as in a daemon "
+            "fed at 100 Hz (cold caches), alternating."
         ),
     }
 

@@ -1,7 +1,8 @@
 """The FLC the daemon runs: a definition compiled into flat tables, evaluated exactly.
 
-Per evaluation (single path, plain Python floats: numpy costs ~1 us per call on 6-element
-vectors, more than the arithmetic):
+Per single evaluation (``evaluate_python``: plain Python floats, as numpy costs ~1 us per
+call on 6-element vectors, more than the arithmetic; ``evaluate``: the same operations in
+the C extension ``_core``, on these tables flattened into arrays):
 
 1. Fuzzify: each input's universe is cut at every term vertex; in each interval only a
    few terms are non-zero and each is linear there, so one bisect gives the non-zero
@@ -16,6 +17,10 @@ Bad input never raises: a NaN or infinite input gives the definition's fallback 
 with ``fallback=True``; an input outside its universe is clamped to it; an output for which
 no rule fires gets its fallback value with ``fallback=True``. Each case is counted in
 :class:`FlcStats`.
+
+Why compiled: a logic tick comes after an idle wait, with cold caches, and the Python path's
+objects cost ~4x more then than back to back; the C path touches a few kB of arrays.
+``evaluate`` equals ``evaluate_python`` bit for bit, stats included (tests/test_flc_core.py).
 """
 
 from __future__ import annotations
@@ -24,7 +29,9 @@ import itertools
 import math
 import operator
 from bisect import bisect_right
-from dataclasses import asdict, dataclass
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, fields
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -42,6 +49,16 @@ from tactile_hil.logic.flc.definition import (
 )
 from tactile_hil.logic.flc.geometry import Piece, overlap_subsets, term_polyline
 from tactile_hil.model import FlcInputs, FlcOutput
+
+try:
+    from tactile_hil.logic.flc import _core
+except ImportError as exc:  # a checkout whose extension was never built, or is stale
+    raise ImportError(
+        "tactile_hil.logic.flc._core is not built: run `make .venv/.installed` "
+        "(or `pip install -e .`) to compile tactile_hil/logic/flc/_core.c"
+    ) from exc
+
+T = TypeVar("T")
 
 
 @dataclass(slots=True)
@@ -91,6 +108,10 @@ class CompiledFlc:
         self._compile_inputs(defn)
         self._compile_outputs(defn)
         self._compile_rules(defn)
+        names = tuple(INPUT_FIELDS[spec.column] for spec in self._inputs)
+        counters = tuple(f.name for f in fields(FlcStats))  # the order of _core.c's C_ enum
+        out_fields = tuple(f.name for f in fields(FlcOutput))
+        self._core = _core.Flc(names, counters, FlcOutput, out_fields, self._safe, self._tables())
 
     # --- compilation ------------------------------------------------------------------
 
@@ -170,12 +191,50 @@ class CompiledFlc:
             guarded[guard].append((slot, others))
         self._guarded = tuple(tuple(g) for g in guarded)
 
+    def _tables(self) -> tuple[NDArray[np.float64] | NDArray[np.int32], ...]:
+        """The tables as the flat arrays ``_core.Flc`` takes, in the order of its T_ enum."""
+        ins = self._inputs
+        break_start, breaks = _csr([spec.breaks for spec in ins])
+        line_start, lines = _csr([row for spec in ins for row in spec.lines])
+        guard_start, ands = _csr(self._guarded)
+        other_start, others = _csr([o for _, o in ands])
+        leads = [self._subsets[out].get(slot, []) for slot, out in enumerate(self._slot_output)]
+        sub_start, subsets = _csr(leads)
+        member_start, members = _csr([m for m, _, _ in subsets])
+        piece_start, pieces = _csr([p for _, _, p in subsets])
+        return (
+            _floats([spec.lo for spec in ins]),
+            _floats([spec.hi for spec in ins]),
+            break_start,
+            _floats(breaks),
+            line_start,
+            _ints([li for li, _, _ in lines]),
+            _floats([slope for _, slope, _ in lines]),
+            _floats([icpt for _, _, icpt in lines]),
+            guard_start,
+            _ints([slot for slot, _ in ands]),
+            other_start,
+            _ints(others),
+            _ints(self._slot_output),
+            _floats(self._fallback),
+            sub_start,
+            _floats([sign for _, sign, _ in subsets]),
+            member_start,
+            _ints(members),
+            piece_start,
+            _floats([v for piece in pieces for v in piece]),
+        )
+
     # --- single evaluation ------------------------------------------------------------
 
     def evaluate(self, inputs: FlcInputs) -> FlcOutput:
         """Defuzzified outputs for one input; never raises (see the module docstring)."""
-        # hot path: once per logic tick; the three stages stay inline, with locals for the
-        # tables, because each call and attribute lookup adds to the per-tick cost.
+        return self._core.evaluate(inputs, self.stats)
+
+    def evaluate_python(self, inputs: FlcInputs) -> FlcOutput:
+        """``evaluate`` in Python: the readable reference that ``_core.c`` mirrors."""
+        # hot path: it was the daemon's per-tick code, and _core.c follows it statement by
+        # statement (the same order and comparisons), so its three stages stay inline.
         stats = self.stats
         stats.evaluations += 1
         mu = self._mu_zero.copy()
@@ -291,6 +350,22 @@ class CompiledFlc:
         result[~finite] = self._fallback
         self.stats.no_rule_fired += int(no_rule.sum())
         return result
+
+
+def _csr(rows: Sequence[Sequence[T]]) -> tuple[NDArray[np.int32], list[T]]:
+    """Rows of items as ``(start, flat)``: row k is ``flat[start[k]:start[k + 1]]``."""
+    start = [0]
+    for row in rows:
+        start.append(start[-1] + len(row))
+    return _ints(start), [item for row in rows for item in row]
+
+
+def _ints(values: Sequence[int]) -> NDArray[np.int32]:
+    return np.array(values, dtype=np.int32)
+
+
+def _floats(values: Sequence[float]) -> NDArray[np.float64]:
+    return np.array(values, dtype=np.float64)
 
 
 def _eval_pieces_array(
