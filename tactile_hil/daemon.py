@@ -5,7 +5,7 @@ through the logic in the same call, and its frame handed to the TCU link, which 
 in that pass too when its pacing allows: no task wakes another on the way from sim to
 skin. The tick-rate cap holds a pass back (the newest state is then taken when the cap
 allows: those in between coalesce in the latest-value slot), and a silent stream still
-ticks every LOGIC_IDLE_S, so that it turns into the "no data" cue.
+ticks (idle passes, ``Daemon.idle_wait_s``), so that it turns into the "no data" cue.
 
 Only this module reads clocks (``loop.time()`` for freshness and pacing, ``time.time()``
 for the recording's wall stamps); everything it calls gets time as an argument.
@@ -35,12 +35,25 @@ from tactile_hil.tcu.supervision import LinkState
 
 log = structlog.get_logger("tactile_hil.daemon")
 
-# How long the logic side waits for a new state before it re-evaluates the old one, so
-# that a silent stream turns into the "no data" cue within sim_stale_s + this (< 0.5 s).
+# How often a silent stream's last state is re-evaluated, so that it turns into the "no
+# data" cue within sim_stale_s + this (< 0.5 s).
 LOGIC_IDLE_S = 0.05
 # systemd's watchdog is fed only while the logic side has ticked this recently.
 HEALTHY_TICK_AGE_S = 2.0
 ALERT_CUES = (Cue.ALERT_VERTICAL, Cue.ALERT_SIDE, Cue.ALERT_ENVELOPE)
+
+
+def idle_wait_s(after_idle_pass: bool, stale_s: float) -> float:
+    """How long after the last pass the next idle pass is due.
+
+    After a pass on a new state, its newest fields go stale only ``stale_s`` (their
+    time-to-live) later, so the first idle pass comes one LOGIC_IDLE_S short of that: a
+    stream of states wakes nobody, and a stopped stream still shows the no-data cue within
+    stale_s + LOGIC_IDLE_S (a field that had stopped before goes stale sooner; it shows at
+    that first idle pass at the latest). Capped so that the watchdog stays fed."""
+    if after_idle_pass:
+        return LOGIC_IDLE_S
+    return min(max(LOGIC_IDLE_S, stale_s - LOGIC_IDLE_S), HEALTHY_TICK_AGE_S / 2)
 
 
 def tick_gate(settings: RunSettings, speedup: float, like: TickGate | None = None) -> TickGate:
@@ -217,15 +230,18 @@ class Daemon:
             self.recorder.record_tick(rec)
 
     async def _idle_passes(self) -> None:
-        """A pass whenever LOGIC_IDLE_S went by without one: a silent stream goes stale."""
+        """A pass whenever idle_wait_s went by without one: a silent stream goes stale."""
         loop = asyncio.get_running_loop()
+        idle_pass_s = self._last_tick_s  # the start counts as one: no state to wait for
         # Not `while True`: the loop also ends on the stop flag, not only on cancellation
         # (Python 3.11's asyncio.wait_for can swallow a cancel; this stays safe whatever).
         while not self._stop.is_set():
-            await asyncio.sleep(max(0.0, self._last_tick_s + LOGIC_IDLE_S - loop.time()))
-            idle = loop.time() - self._last_tick_s >= LOGIC_IDLE_S
+            wait_s = idle_wait_s(self._last_tick_s == idle_pass_s, self.settings.sim_stale_s)
+            await asyncio.sleep(max(0.0, self._last_tick_s + wait_s - loop.time()))
+            idle = loop.time() - self._last_tick_s >= wait_s
             if idle and self._capped is None and not self._stop.is_set():
                 self._pass()
+                idle_pass_s = self._last_tick_s
 
     def on_telemetry(self, tel: Telemetry) -> None:
         """The TCU link's callback for every valid telemetry frame: recorded, and its

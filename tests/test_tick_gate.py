@@ -74,3 +74,17 @@ def test_a_flood_is_capped_and_every_state_is_ticked_or_counted(
     for i, j in itertools.combinations(range(len(ticks)), 2):
         assert j - i <= (ticks[j] - ticks[i]) / gate.period_s + 1.5 + 1e-6
     assert len(ticks) + gate.coalesced == len(times)
+
+
+def test_an_idle_pass_waits_for_the_stream_to_go_stale_then_repeats_at_the_idle_step() -> None:
+    from tactile_hil.daemon import HEALTHY_TICK_AGE_S, LOGIC_IDLE_S, idle_wait_s
+
+    # After a state: one idle step short of its fields' time-to-live, so that the no-data
+    # cue still comes one step after they went stale (0.3 s: at 0.25, 0.30, 0.35 s).
+    assert idle_wait_s(after_idle_pass=False, stale_s=0.3) == 0.3 - LOGIC_IDLE_S
+    assert idle_wait_s(after_idle_pass=True, stale_s=0.3) == LOGIC_IDLE_S
+    # A time-to-live shorter than a step: never sooner than a step.
+    assert idle_wait_s(after_idle_pass=False, stale_s=0.02) == LOGIC_IDLE_S
+    # A long one: the watchdog (fed while the logic ticked within HEALTHY_TICK_AGE_S)
+    # still sees a pass in time.
+    assert idle_wait_s(after_idle_pass=False, stale_s=5.0) == HEALTHY_TICK_AGE_S / 2
