@@ -107,7 +107,33 @@ def test_the_pacer_skips_late_periods_instead_of_bursting() -> None:
     pacer.restart(1.0)
     assert pacer.next_period(1.0) == 1.02
     assert pacer.next_period(1.5) == 1.5  # late: the period starts now, none made up
-    assert pacer.early_send_s(1.5) == 1.51
+
+
+def test_a_change_right_after_a_repeat_goes_at_once_and_changes_keep_the_budget() -> None:
+    gap = 0.01
+    pacer = Pacer(0.02, gap)
+    pacer.next_period(1.0)  # a repeat
+    # One frame of burst: a changed frame 1 ms after the repeat may go (a plain gap since
+    # the last frame held it until 1.01).
+    assert pacer.pass_sends(1.001, changed=True)
+    pacer.restart(1.001)
+    pacer.next_period(1.001)
+    # A second change so soon waits: the budget is one frame per gap on average.
+    assert not pacer.pass_sends(1.002, changed=True)
+    assert abs(pacer.early_send_s() - 1.01) < 1e-12
+    # Changes as fast as they may go, for a second: never more than one per gap, plus one.
+    now, sent = 1.01, 0
+    while now < 2.01:
+        if pacer.pass_sends(now, changed=True):
+            pacer.restart(now)
+            pacer.next_period(now)
+            sent += 1
+        now = round(now + 0.001, 6)
+    assert sent <= 1.0 / gap + 1, sent
+    # Repeats at the command rate (half the budget) leave the burst free again.
+    for k in range(5):
+        pacer.next_period(3.0 + 0.02 * k)
+    assert pacer.pass_sends(3.0 + 0.02 * 4 + 0.0005, changed=True)
 
 
 async def test_the_link_reads_only_its_injected_clock() -> None:

@@ -15,7 +15,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
-import math
 from collections.abc import Callable
 
 import structlog
@@ -33,9 +32,9 @@ from tactile_hil.tcu.writer import FrameWriter, Outbox, Pacer
 
 log = structlog.get_logger(__name__)
 
-# Least time between two ticks when a changed frame is sent early: 72-byte CMD_ALL frames
-# every 10 ms use 63 % of a 115200-baud line; an XBee S1 carries about 100 frames/s and its
-# telemetry shares the channel (docs/protocol.md), so 20 ms there.
+# The frame budget, as the least mean time between two frames (Pacer): 72-byte CMD_ALL
+# frames every 10 ms use 63 % of a 115200-baud line; an XBee S1 carries about 100 frames/s
+# and its telemetry shares the channel (docs/protocol.md), so 20 ms there.
 SERIAL_CHANGE_GAP_S = 0.010
 XBEE_CHANGE_GAP_S = 0.020
 
@@ -98,7 +97,6 @@ class TcuLink:
         self._retarget = asyncio.Event()  # a new endpoint waits: no backoff before opening it
         self._wake: asyncio.Event | None = None  # set when the port is lost or close() is called
         self._serving = False  # the device session is up: submit may write at once
-        self._tick_s = -math.inf  # when the latest command period was sent
         self._state = LinkState.DOWN  # as the latest period's supervision saw it
         self._timer: asyncio.Timeout | None = None  # the task's wait for the next period
         self._repeat_queued = False  # a repeat waits for the end of the daemon's pass
@@ -140,17 +138,17 @@ class TcuLink:
     def submit(self, frame: TactileFrame) -> None:
         """Make ``frame`` the one to send; replaces any frame not yet sent.
 
-        A frame that shows something else than the last one sent goes out at once, at
-        most every ``change_gap_s``, not at the next command period: the period alone
+        A frame that shows something else than the last one sent goes out at once when
+        the frame budget allows (Pacer), not at the next command period: the period alone
         would add up to 20 ms between sim and skin. An unchanged frame is repeated right
         after this pass when the command period is (nearly) due (Pacer.pass_sends), so that
         a stream of states at or above the command rate never wakes this link's task.
         """
         now = self._now()
         changed = self._outbox.submit(frame, now)
-        if not (self._live() and self._pacer.pass_sends(now, self._tick_s, changed)):
+        if not (self._live() and self._pacer.pass_sends(now, changed)):
             if changed and self._wake is not None:
-                self._wake.set()  # the task sends it once the change gap allows
+                self._wake.set()  # the task sends it once the budget allows
             return
         if changed:
             self._send_now(now)
@@ -318,7 +316,6 @@ class TcuLink:
         """One command period: from this link's task, or in or right after a pass."""
         self._state = self._supervise(self._state, now_s)
         self._outbox.changed = False  # this period deals with the newest frame, sent or not
-        self._tick_s = now_s
         self._writer.period(port, now_s, self._outbox, self._device, self._params)
         self._pacer.next_period(now_s)
         if self._wake is not None and self._reopen_due(now_s):
@@ -341,7 +338,7 @@ class TcuLink:
             if self._reopen_due(self._now()):
                 return
             if self._outbox.changed:
-                await asyncio.sleep(max(0.0, pacer.early_send_s(self._tick_s) - self._now()))
+                await asyncio.sleep(max(0.0, pacer.early_send_s() - self._now()))
                 pacer.restart(self._now())  # the changed frame goes now; the period restarts
                 return
 

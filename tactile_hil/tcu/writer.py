@@ -8,6 +8,7 @@ frame; ``FrameWriter`` gives every message the next sequence number, writes it a
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from tactile_hil.model import TactileFrame, TactorCommand
 from tactile_hil.tcu import protocol as p
@@ -43,14 +44,22 @@ class Outbox:
 
 
 class Pacer:
-    """The command period: a fixed rate without bursts (a late period is skipped, not made
-    up), restarted when a changed frame goes out early, at most every ``change_gap_s``.
+    """The command period and the link's frame budget.
 
-    A period is sent by whichever comes first: a pass of the caller's from a quarter period
-    before it is due (``pass_sends``: the period then restarts from the pass), or the link's
-    task a quarter period after (``task_due_s``). With states at or above the command rate
-    a pass always comes first, so the task never wakes; when they stop, the task keeps the
-    rate. Passes between the rate and 4/3 of it are each sent (at most 67 Hz for 50 Hz).
+    The period: a fixed rate without bursts (a late period is skipped, not made up),
+    restarted when a changed frame goes out early. A period is sent by whichever comes
+    first: a pass of the caller's from a quarter period before it is due (``pass_sends``:
+    the period then restarts from the pass), or the link's task a quarter period after
+    (``task_due_s``). With states at or above the command rate a pass always comes first,
+    so the task never wakes; when they stop, the task keeps the rate. Passes between the
+    rate and 4/3 of it are each sent (at most 67 Hz for 50 Hz).
+
+    The budget: frames go out at most one per ``change_gap_s`` on average, with one frame
+    of burst (a virtual schedule, ``_budget_s``, that every period moves on by the gap). So
+    a changed frame right after a repeat goes at once, where a plain gap since the last
+    frame would hold it back up to a gap; only changes that follow each other faster than
+    the gap wait. A repeat rate of half the budget or less (50 Hz against a 10 ms gap)
+    always leaves that one frame of burst free.
     """
 
     LEAD = 0.25  # of a period: how early a pass may send it, and how late the task does
@@ -59,6 +68,7 @@ class Pacer:
         self.period_s = period_s
         self.change_gap_s = change_gap_s
         self.next_s = 0.0
+        self._budget_s = -math.inf  # the budget is full again from here on
 
     def restart(self, now_s: float) -> None:
         self.next_s = now_s
@@ -66,20 +76,21 @@ class Pacer:
     def next_period(self, now_s: float) -> float:
         """When the next period starts, after one that started at ``now_s``."""
         self.next_s = max(self.next_s + self.period_s, now_s)
+        self._budget_s = max(self._budget_s, now_s) + self.change_gap_s
         return self.next_s
 
-    def pass_sends(self, now_s: float, tick_s: float, changed: bool) -> bool:
-        """A pass at ``now_s`` sends: the change gap since the tick at ``tick_s`` is over,
-        and its frame changed or the period is due within a quarter period."""
+    def pass_sends(self, now_s: float, changed: bool) -> bool:
+        """A pass at ``now_s`` sends: the budget allows a frame, and its frame changed or
+        the period is due within a quarter period."""
         due = now_s >= self.next_s - self.LEAD * self.period_s
-        return now_s >= self.early_send_s(tick_s) and (changed or due)
+        return now_s >= self.early_send_s() and (changed or due)
 
     def task_due_s(self) -> float:
         return self.next_s + self.LEAD * self.period_s
 
-    def early_send_s(self, tick_s: float) -> float:
-        """The earliest time a changed frame may follow a tick at ``tick_s``."""
-        return tick_s + self.change_gap_s
+    def early_send_s(self) -> float:
+        """The earliest time the budget allows the next frame."""
+        return self._budget_s - self.change_gap_s
 
 
 # The writer skips a period while this much is still in flight (not taken by the OS, or not
