@@ -244,7 +244,7 @@ class TcuLink:
             self._failures_logged = 0
             self._failure_logged_s = None
         if self._device.ever_identified:
-            self._stats.add(reconnects=1)
+            self._stats.reconnects += 1
         self._port = port
         self._opened_s = self._now()
         self._device.attach()
@@ -258,7 +258,7 @@ class TcuLink:
     def _connect_failed(self, error: str) -> None:
         """Count a failed open; log it at once, then at most every CONNECT_LOG_EVERY_S with
         the count since (a refused ``socket://`` is retried for ever: say so, not silently)."""
-        self._stats.add(connect_failures=1)
+        self._stats.connect_failures += 1
         self._stats.last_connect_error = error
         now = self._now()
         if sv.log_due(self._failure_logged_s, now, CONNECT_LOG_EVERY_S):
@@ -348,7 +348,7 @@ class TcuLink:
     def _supervise(self, state: LinkState, now_s: float) -> LinkState:
         new_state = sv.link_state(True, self._device.telem_s, now_s, self._stale_after_s)
         if state is LinkState.UP and new_state is LinkState.STALE:
-            self._stats.add(stale_events=1)
+            self._stats.stale_events += 1
             log.warning("tcu_stale", silent_ms=round(self._stale_after_s * 1e3))
         self._report(new_state)
         return new_state

@@ -8,7 +8,9 @@ tactile_hil.tcu.values converts them to and from the project's values.
 from __future__ import annotations
 
 import struct
+from collections.abc import Iterable
 from dataclasses import dataclass, field
+from itertools import chain
 
 from tactile_hil.model import NUM_TACTORS
 from tactile_hil.tcu import cobs
@@ -144,16 +146,19 @@ _BODY_LEN = {
 }
 
 
-def _body(msg: Message) -> tuple[int, bytes]:
+def command_body(per_tactor: Iterable[int], flags: int = 0) -> bytes:
+    """CMD_ALL's body: ``flags``, then ``freq_dhz, on_10ms, off_10ms`` of each tactor in
+    order (``per_tactor`` holds the 48 numbers)."""
+    return _CMD.pack(flags, *per_tactor)
+
+
+def message_body(msg: Message) -> tuple[int, bytes]:
+    """The type byte and the body of ``msg``: all of its frame but the seq (see ``frame``)."""
     if isinstance(msg, Heartbeat):
         return T_HEARTBEAT, b""
     if isinstance(msg, CmdAll):
-        per = [
-            v
-            for i in range(NUM_TACTORS)
-            for v in (msg.freq_dhz[i], msg.on_10ms[i], msg.off_10ms[i])
-        ]
-        return T_CMD_ALL, _CMD.pack(msg.flags, *per)
+        per = chain.from_iterable(zip(msg.freq_dhz, msg.on_10ms, msg.off_10ms, strict=True))
+        return T_CMD_ALL, command_body(per, msg.flags)
     if isinstance(msg, Arm):
         return T_ARM, _ARM.pack(1 if msg.arm else 0, msg.token)
     if isinstance(msg, Params):
@@ -186,8 +191,15 @@ def encode(msg: Message) -> bytes:
     Raises struct.error if a field does not fit its wire type (a programming error: the
     converters below clamp every value they produce).
     """
-    mtype, body = _body(msg)
-    payload = _HEADER.pack(mtype, msg.seq) + body
+    mtype, body = message_body(msg)
+    return frame(mtype, msg.seq, body)
+
+
+def frame(mtype: int, seq: int, body: bytes) -> bytes:
+    """The wire frame of a message of type ``mtype`` with ``body``, numbered ``seq``:
+    what ``encode`` gives. A writer that keeps a body (a command repeated unchanged)
+    gives each frame of it only its new seq and CRC (§3)."""
+    payload = _HEADER.pack(mtype, seq) + body
     payload += _CRC.pack(crc16_ccitt_false(payload))
     return b"\x00" + cobs.encode(payload) + b"\x00"
 

@@ -112,7 +112,7 @@ class DeviceSession:
             if self._stats.idents_refused == 0:
                 log.error("tcu_ident_refused", reason=problem, proto_version=msg.proto_version,
                           tactors=msg.tactors, board=msg.board)  # fmt: skip
-            self._stats.add(idents_refused=1)
+            self._stats.idents_refused += 1
             return False
         if not self.identified:
             log.info("tcu_identified", board=msg.board, device_id=msg.device_id)
@@ -127,18 +127,18 @@ class DeviceSession:
         before the port was identified (it may not be a TCU's), or carries a value no
         motor can have (implausible)."""
         if not self.identified:
-            self._stats.add(telemetry_unidentified=1)
+            self._stats.telemetry_unidentified += 1
             return False
         if implausible(msg) is not None:
-            self._stats.add(telemetry_implausible=1)
+            self._stats.telemetry_implausible += 1
             return False
         if msg.proto_version != p.PROTO_VERSION:
             if self._stats.bad_version == 0:
                 log.error("tcu_unknown_version", proto_version=msg.proto_version, arming=False)
-            self._stats.add(bad_version=1)
+            self._stats.bad_version += 1
             return False
         if sv.device_reset(self.telem, msg):
-            self._stats.add(device_resets=1)
+            self._stats.device_resets += 1
             self.params_due = True
         latency_s = self.acks.acked(msg.ack_seq, now_s)
         if latency_s is not None:
@@ -146,7 +146,7 @@ class DeviceSession:
             self._stats.frames_acked += 1
         self.telem = msg
         self.telem_s = now_s
-        self._stats.add(telemetry_received=1)
+        self._stats.telemetry_received += 1
         return True
 
     def took_all_off(self, seq: int, sent_s: float) -> bool:

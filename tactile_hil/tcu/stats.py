@@ -36,8 +36,3 @@ class TcuLinkStats:
     last_cmd_seq: int | None = None
     ack_latency_s: float | None = None  # last CMD_ALL sent -> TELEM acknowledging it
     decoder: p.DecoderStats = field(default_factory=p.DecoderStats)
-
-    def add(self, **counts: int) -> None:
-        """Add ``counts`` to the integer counters of those names."""
-        for name, n in counts.items():
-            setattr(self, name, getattr(self, name) + n)

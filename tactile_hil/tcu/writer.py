@@ -7,16 +7,15 @@ frame; ``FrameWriter`` gives every message the next sequence number, writes it a
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from tactile_hil.model import TactileFrame, TactorCommand
 from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu import supervision as sv
-from tactile_hil.tcu.session import DeviceSession
+from tactile_hil.tcu.session import DISARM, DeviceSession
 from tactile_hil.tcu.stats import TcuLinkStats
 from tactile_hil.tcu.transport import Port
-from tactile_hil.tcu.values import command_message
+from tactile_hil.tcu.values import command_body
 
 
 class Outbox:
@@ -96,28 +95,52 @@ class Pacer:
 # The writer skips a period while this much is still in flight (not taken by the OS, or not
 # acknowledged by the remote radio): more would queue stale commands behind each other.
 MAX_PENDING_BYTES = 2 * 72
+HEARTBEAT = p.Heartbeat(0)  # its seq is the writer's, as for every message written
 
 
 class FrameWriter:
-    """Writes messages with the next sequence number (every frame, any type: protocol §3)."""
+    """Writes messages with the next sequence number (every frame, any type: protocol §3).
+
+    A command keeps its CMD_ALL body while the tactors stay equal (every repeat of an
+    unchanged frame, and a frame that changed less than the wire's units): such a frame
+    costs only its new seq and CRC (protocol.frame), not a message and its encoding.
+    """
 
     def __init__(self, stats: TcuLinkStats) -> None:
         self._stats = stats
         self._seq = 0
+        self._cmd_tactors: tuple[TactorCommand, ...] | None = None  # whose body is kept
+        self._cmd_body = b""
+
+    def _send(self, port: Port, mtype: int, body: bytes) -> int:
+        seq = self._seq
+        self._seq = (seq + 1) & 0xFF
+        port.write(p.frame(mtype, seq, body))
+        self._stats.frames_sent += 1
+        return seq
 
     def write(self, port: Port, msg: p.Message, counter: str) -> int:
-        """Write ``msg`` and count it in ``counter`` (a TcuLinkStats field); its seq."""
-        seq = self._seq
-        self._seq = (self._seq + 1) & 0xFF
-        port.write(p.encode(dataclasses.replace(msg, seq=seq)))
-        self._stats.add(frames_sent=1, **{counter: 1})
+        """Write ``msg`` (its seq is ignored) and count it in ``counter`` (a TcuLinkStats
+        field); its seq."""
+        seq = self._send(port, *p.message_body(msg))
+        setattr(self._stats, counter, getattr(self._stats, counter) + 1)
+        return seq
+
+    def command(self, port: Port, frame: TactileFrame) -> int:
+        """Write the CMD_ALL of ``frame``; its seq."""
+        tactors = frame.tactors
+        if tactors != self._cmd_tactors:  # equal tactors (often the same objects): same body
+            self._cmd_body = command_body(tactors)
+            self._cmd_tactors = tactors
+        seq = self._send(port, p.T_CMD_ALL, self._cmd_body)
+        self._stats.commands_sent += 1
         return seq
 
     def all_off(self, port: Port) -> int:
         """Outputs off, then disarm: what goes out before a port is closed; the seq of
         the all-off command (the device acknowledges commands, not ARMs)."""
-        seq = self.write(port, command_message(TactileFrame.all_off(0.0), 0), "commands_sent")
-        self.write(port, p.Arm(0, arm=False, token=0), "arms_sent")
+        seq = self.command(port, TactileFrame.all_off(0.0))
+        self.write(port, DISARM, "arms_sent")
         return seq
 
     def period(
@@ -132,7 +155,7 @@ class FrameWriter:
         (``outbox.max_age_s`` old at most), a heartbeat, or nothing (counted)."""
         stats = self._stats
         if port.pending_bytes() > MAX_PENDING_BYTES:
-            stats.add(skipped_periods=1)
+            stats.skipped_periods += 1
             return
         if not device.identified:
             self.write(port, device.hello(), "hellos_sent")
@@ -146,12 +169,13 @@ class FrameWriter:
             self.write(port, arm, "arms_sent")
         choice = sv.what_to_send(fresh, outbox.frame is not None, device.device_armed)
         if choice is sv.Send.COMMAND:
-            assert outbox.frame is not None
-            seq = self.write(port, command_message(outbox.frame, 0), "commands_sent")
-            outbox.sent_tactors = outbox.frame.tactors
+            frame = outbox.frame
+            assert frame is not None
+            seq = self.command(port, frame)
+            outbox.sent_tactors = frame.tactors
             device.acks.sent(seq, now_s)
             stats.last_cmd_seq = seq
         elif choice is sv.Send.HEARTBEAT:
-            self.write(port, p.Heartbeat(0), "heartbeats_sent")
+            self.write(port, HEARTBEAT, "heartbeats_sent")
         else:
-            stats.add(withheld_periods=1)
+            stats.withheld_periods += 1
