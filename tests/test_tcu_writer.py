@@ -17,14 +17,13 @@ from tactile_hil.model import NUM_TACTORS, OFF, Cue, TactileFrame, TactorCommand
 from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu.session import DeviceSession
 from tactile_hil.tcu.stats import TcuLinkStats
-from tactile_hil.tcu.values import command_fields
+from tactile_hil.tcu.values import command_message
 from tactile_hil.tcu.writer import FrameWriter, Outbox
 
 
 def full(frame: TactileFrame, seq: int) -> bytes:
-    """The CMD_ALL frame built from scratch: every tactor's fields, the message, encode."""
-    freq, on, off = zip(*(command_fields(c) for c in frame.tactors), strict=True)
-    return p.encode(p.CmdAll(seq & 0xFF, freq, on, off))
+    """The CMD_ALL frame built from scratch: each tactor's fields, the message, encode."""
+    return p.encode(command_message(frame, seq))
 
 
 PARAMS = p.Params(0, controller=3, kp_per_s=41.5, ki_per_s2=0.25, telem_period_ms=20)

@@ -10,7 +10,6 @@ from __future__ import annotations
 import struct
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from itertools import chain
 
 from tactile_hil.model import NUM_TACTORS
 from tactile_hil.tcu import cobs
@@ -39,6 +38,8 @@ STATE_TRIPPED = 0x02
 STATE_DISPLAY_LOST = 0x04
 
 _CMD = struct.Struct("<B" + "HBB" * NUM_TACTORS)
+_FLAGS = struct.Struct("<B")
+_TACTOR = struct.Struct("<HBB")
 _ARM = struct.Struct("<BH")
 _PARAMS = struct.Struct("<BffHH")
 _TELEM = struct.Struct("<BBBHIH" + "H" * NUM_TACTORS + "B" * NUM_TACTORS + "HH")
@@ -146,10 +147,17 @@ _BODY_LEN = {
 }
 
 
-def command_body(per_tactor: Iterable[int], flags: int = 0) -> bytes:
-    """CMD_ALL's body: ``flags``, then ``freq_dhz, on_10ms, off_10ms`` of each tactor in
-    order (``per_tactor`` holds the 48 numbers)."""
-    return _CMD.pack(flags, *per_tactor)
+def pack_tactor(freq_dhz: int, on_10ms: int, off_10ms: int) -> bytes:
+    """One tactor's part of a CMD_ALL body."""
+    return _TACTOR.pack(freq_dhz, on_10ms, off_10ms)
+
+
+def command_body(tactors: Iterable[bytes], flags: int = 0) -> bytes:
+    """CMD_ALL's body: ``flags``, then each tactor's part (``pack_tactor``) in order."""
+    body = _FLAGS.pack(flags) + b"".join(tactors)
+    if len(body) != _CMD.size:
+        raise struct.error(f"a CMD_ALL body has {_CMD.size} bytes, not {len(body)}")
+    return body
 
 
 def message_body(msg: Message) -> tuple[int, bytes]:
@@ -157,8 +165,8 @@ def message_body(msg: Message) -> tuple[int, bytes]:
     if isinstance(msg, Heartbeat):
         return T_HEARTBEAT, b""
     if isinstance(msg, CmdAll):
-        per = chain.from_iterable(zip(msg.freq_dhz, msg.on_10ms, msg.off_10ms, strict=True))
-        return T_CMD_ALL, command_body(per, msg.flags)
+        parts = map(_TACTOR.pack, msg.freq_dhz, msg.on_10ms, msg.off_10ms)
+        return T_CMD_ALL, command_body(parts, msg.flags)
     if isinstance(msg, Arm):
         return T_ARM, _ARM.pack(1 if msg.arm else 0, msg.token)
     if isinstance(msg, Params):

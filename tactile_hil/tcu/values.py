@@ -7,7 +7,6 @@ Telemetry in SI units; ``implausible`` says when a TELEM cannot be a real measur
 from __future__ import annotations
 
 import math
-from itertools import chain
 
 from tactile_hil.model import TactileFrame, TactorCommand, Telemetry
 from tactile_hil.tcu import protocol
@@ -43,29 +42,19 @@ def command_fields(cmd: TactorCommand) -> tuple[int, int, int]:
     return freq, _rhythm_counts(cmd.on_ms), _rhythm_counts(cmd.off_ms)
 
 
-def _frame_fields(tactors: tuple[TactorCommand, ...]) -> list[tuple[int, int, int]]:
-    """command_fields of each tactor, once per distinct command: a frame holds a few
-    (OFF, the shown one, an alert) each many times."""
-    seen: dict[int, tuple[int, int, int]] = {}
-    out = []
-    for cmd in tactors:
-        fields = seen.get(id(cmd))
-        if fields is None:
-            fields = seen[id(cmd)] = command_fields(cmd)
-        out.append(fields)
-    return out
-
-
 def command_message(frame: TactileFrame, seq: int) -> CmdAll:
     """The CMD_ALL message for ``frame`` with sequence number ``seq`` (taken mod 256)."""
-    freq, on, off = zip(*_frame_fields(frame.tactors), strict=True)
+    freq, on, off = zip(*(command_fields(c) for c in frame.tactors), strict=True)
     return CmdAll(seq & 0xFF, freq, on, off)
 
 
 def command_body(tactors: tuple[TactorCommand, ...]) -> bytes:
     """The body of the CMD_ALL for ``tactors``, as ``encode(command_message(...))`` carries
-    it (protocol.frame gives it its seq and CRC)."""
-    return protocol.command_body(chain.from_iterable(_frame_fields(tactors)))
+    it (protocol.frame gives it its seq and CRC). A frame holds a few commands (OFF, the
+    one shown, an alert), each many times: each is converted once."""
+    distinct = dict(zip(map(id, tactors), tactors, strict=True))
+    parts = {key: protocol.pack_tactor(*command_fields(cmd)) for key, cmd in distinct.items()}
+    return protocol.command_body(map(parts.__getitem__, map(id, tactors)))
 
 
 def encode_command(frame: TactileFrame, seq: int) -> bytes:
