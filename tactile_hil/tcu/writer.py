@@ -101,9 +101,9 @@ HEARTBEAT = p.Heartbeat(0)  # its seq is the writer's, as for every message writ
 class FrameWriter:
     """Writes messages with the next sequence number (every frame, any type: protocol §3).
 
-    A command keeps its CMD_ALL body while the tactors stay equal (every repeat of an
-    unchanged frame, and a frame that changed less than the wire's units): such a frame
-    costs only its new seq and CRC (protocol.frame), not a message and its encoding.
+    A command keeps its CMD_ALL body while the tactors stay equal (a repeat of the same
+    frame, or of an equal one): such a frame costs only its new seq and CRC
+    (protocol.frame), not a message and its encoding.
     """
 
     def __init__(self, stats: TcuLinkStats) -> None:
