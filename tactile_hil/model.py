@@ -115,25 +115,30 @@ class AircraftState:
     stamp_s: Mapping[str, float] = field(default_factory=dict)
     bad: frozenset[str] = frozenset()
 
-    def not_fresh(self, names: tuple[str, ...], now_s: float, ttl_s: float) -> list[str]:
-        """The fields among ``names`` whose quality is not FRESH (OLD or BAD), in order.
+    def read(
+        self, names: tuple[str, ...], now_s: float, ttl_s: float
+    ) -> tuple[dict[str, float], set[str]]:
+        """The fields ``names`` in one pass: each one's value (NaN if the source flagged it
+        or it is not plausible), and the names of those whose quality is not FRESH.
 
-        Same rule as :meth:`quality`, in one pass: the flight data asks for 17 fields at
-        every tick.
+        Same rule as :meth:`quality`; the flight data reads 19 fields at every tick.
         """
+        # hot path: one loop, not a call per field.
         stamps, bad = self.stamp_s, self.bad
-        out = []
+        values: dict[str, float] = {}
+        old: set[str] = set()
         for name in names:
-            stamp = stamps.get(name)
+            value = getattr(self, name)
             lo, hi = PLAUSIBLE[name]
-            if (
-                stamp is None
-                or not now_s - stamp <= ttl_s  # "not <=": a NaN stamp is not fresh
-                or name in bad
-                or not lo <= getattr(self, name) <= hi
-            ):
-                out.append(name)
-        return out
+            if lo <= value <= hi and name not in bad:  # plausible(), inline
+                values[name] = value
+                stamp = stamps.get(name)
+                if stamp is None or not now_s - stamp <= ttl_s:  # "not <=": NaN is not fresh
+                    old.add(name)
+            else:
+                values[name] = math.nan
+                old.add(name)
+        return values, old
 
     def quality(self, name: str, now_s: float, ttl_s: float) -> Quality:
         """Quality of field ``name`` at daemon time ``now_s`` with time-to-live ``ttl_s``."""

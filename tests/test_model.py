@@ -28,7 +28,7 @@ def _state(
     st.floats(0.0, 12.0),
     st.floats(0.01, 3.0),
 )
-def test_not_fresh_agrees_with_quality_field_by_field(
+def test_read_agrees_with_quality_field_by_field(
     values: list[float], stamps: list[float | None], bad: frozenset[str], now: float, ttl: float
 ) -> None:
     state = _state(
@@ -36,8 +36,14 @@ def test_not_fresh_agrees_with_quality_field_by_field(
         {f: s for f, s in zip(FIELDS, stamps, strict=True) if s is not None},
         bad,
     )
-    expected = [f for f in FIELDS if state.quality(f, now, ttl) is not Quality.FRESH]
-    assert state.not_fresh(FIELDS, now, ttl) == expected
+    read, old = state.read(FIELDS, now, ttl)
+    assert old == {f for f in FIELDS if state.quality(f, now, ttl) is not Quality.FRESH}
+    for f in FIELDS:  # a flagged or implausible value reads as NaN, any other as it is
+        value = getattr(state, f)
+        if f in bad or not math.isfinite(value):
+            assert math.isnan(read[f])
+        else:
+            assert read[f] == value
 
 
 def test_quality_fresh_old_bad() -> None:

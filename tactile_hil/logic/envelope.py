@@ -35,10 +35,13 @@ would otherwise alert during every flare.
 from __future__ import annotations
 
 import math
+from operator import attrgetter
 
 from tactile_hil.config.aircraft import AircraftConfig
 from tactile_hil.model import EnvelopeStatus, FlightData, LimitStatus
 from tactile_hil.units import G_MPS2, KT_TO_MPS
+
+_PROXIMITY = attrgetter("proximity")
 
 
 def proximity(margin: float, band: float) -> float:
@@ -158,7 +161,7 @@ def evaluate_envelope(fd: FlightData, aircraft: AircraftConfig) -> EnvelopeStatu
     p_up, p_lo = pitch_limits(fd, aircraft)
     n_up, n_lo = nz_limits(fd, aircraft, airborne)
     limits = (g_up, g_lo, b_h, b_all, p_up, p_lo, n_up, n_lo)
-    top = max(limits, key=lambda s: s.proximity)
+    top = max(limits, key=_PROXIMITY)
     return EnvelopeStatus(
         limits=limits,
         gamma_prox=max(g_up.proximity, g_lo.proximity),

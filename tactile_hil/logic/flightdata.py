@@ -18,18 +18,18 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tactile_hil.model import AircraftState, FlightData, plausible
+from tactile_hil.model import AircraftState, FlightData
 from tactile_hil.units import G_MPS2
 
 MIN_GROUND_SPEED_MPS = 1.0  # below this the track (and so chi_dot) is undefined: 0 is shown
 TURN_RATE_TAU_S = 0.25  # low-pass of the differenced turn rate: X-Plane's 20-50 Hz jitter
 
-_CORE = ("v_north_mps", "v_east_mps", "v_down_mps", "ias_kt", "tas_kt", "pitch_deg",
-         "roll_deg", "alt_agl_m", "nz_g")  # fmt: skip
+_V_NED = ("v_north_mps", "v_east_mps", "v_down_mps")
+_CORE = (*_V_NED, "ias_kt", "tas_kt", "pitch_deg", "roll_deg", "alt_agl_m", "nz_g")
 _NX_BODY = ("nx_g", "ny_g", "nz_g", "alpha_deg", "beta_deg")
 _A_NED = ("a_north_mps2", "a_east_mps2", "a_down_mps2")
-# Fields FlightData passes on under their own names.
-_PASSED = ("nz_g", "ias_kt", "tas_kt", "pitch_deg", "lat_deg", "lon_deg", "alt_msl_m")
+# Every field read, once per sample: the ones above, and those passed on as they are.
+_READ = tuple(dict.fromkeys((*_CORE, *_NX_BODY, *_A_NED, "lat_deg", "lon_deg", "alt_msl_m")))
 
 
 @dataclass(frozen=True, slots=True)
@@ -51,12 +51,6 @@ _FIRST_SAMPLE = ("a_north_mps2", "a_east_mps2")
 
 def _wrap180(angle_deg: float) -> float:
     return (angle_deg + 180.0) % 360.0 - 180.0
-
-
-def _clean(state: AircraftState, name: str) -> float:
-    """The field's value, or NaN if the source flagged it or it is not plausible."""
-    value: float = getattr(state, name)
-    return value if name not in state.bad and plausible(name, value) else math.nan
 
 
 def nx_path_from_body(
@@ -94,16 +88,16 @@ def _turn_rate_without_acceleration(
 
 
 def _nx(
-    state: AircraftState, now_s: float, ttl_s: float, gamma_rad: float, acc_ok: bool
+    values: dict[str, float], old: set[str], gamma_rad: float, acc_ok: bool
 ) -> tuple[float, list[str]]:
     """n_x along the flight path, and the fields missing for it (none if it is known)."""
-    body_stale = state.not_fresh(_NX_BODY, now_s, ttl_s)
+    body_stale = [n for n in _NX_BODY if n in old]
     if not body_stale:
-        return nx_path_from_body(*(_clean(state, n) for n in _NX_BODY)), []
-    v = [_clean(state, n) for n in ("v_north_mps", "v_east_mps", "v_down_mps")]
+        return nx_path_from_body(*[values[n] for n in _NX_BODY]), []
+    v = [values[n] for n in _V_NED]
     speed_mps = math.hypot(*v)
     if acc_ok and speed_mps >= MIN_GROUND_SPEED_MPS:
-        along = sum(vi * _clean(state, n) for vi, n in zip(v, _A_NED, strict=True))
+        along = sum([vi * values[n] for vi, n in zip(v, _A_NED, strict=True)])
         return along / speed_mps / G_MPS2 + math.sin(gamma_rad), []
     return math.nan, body_stale
 
@@ -119,21 +113,21 @@ def flight_data(
     is NaN in the result: no implausible number passes through. The memory comes back
     unchanged unless the sample is accepted.
     """
-    stale = state.not_fresh(_CORE, now_s, ttl_s)
+    v, old = state.read(_READ, now_s, ttl_s)
+    stale = [n for n in _CORE if n in old]
     t_s = state.t_s
     if not math.isfinite(t_s):
         stale.append("t_s")
-    vn, ve, vd = (_clean(state, n) for n in ("v_north_mps", "v_east_mps", "v_down_mps"))
+    vn, ve, vd = v["v_north_mps"], v["v_east_mps"], v["v_down_mps"]
     ground_mps = math.hypot(vn, ve)
     moving = ground_mps >= MIN_GROUND_SPEED_MPS
     moves = math.hypot(ground_mps, vd) >= MIN_GROUND_SPEED_MPS
     gamma_rad = math.atan2(-vd, ground_mps) if moves else 0.0
     track_deg = math.degrees(math.atan2(ve, vn)) % 360.0 if moving else memory.track_deg
-
-    acc_stale = state.not_fresh(_A_NED, now_s, ttl_s)
+    acc_stale = [n for n in _A_NED if n in old]
     first: tuple[str, ...] = ()
     if not acc_stale and moving:
-        an, ae = _clean(state, "a_north_mps2"), _clean(state, "a_east_mps2")
+        an, ae = v["a_north_mps2"], v["a_east_mps2"]
         turn_rate_dps = math.degrees((vn * ae - ve * an) / (ground_mps * ground_mps))
     else:
         turn_rate_dps, first = _turn_rate_without_acceleration(track_deg, t_s, moving, memory)
@@ -141,7 +135,7 @@ def flight_data(
     stale += first
     if not math.isfinite(turn_rate_dps):
         stale.append("turn_rate_dps")
-    nx_g, nx_missing = _nx(state, now_s, ttl_s, gamma_rad, not acc_stale)
+    nx_g, nx_missing = _nx(v, old, gamma_rad, not acc_stale)
     stale += [n for n in nx_missing if n not in stale]
 
     fd = FlightData(
@@ -151,11 +145,17 @@ def flight_data(
         track_deg=track_deg,
         nx_g=nx_g,
         ground_speed_mps=ground_mps,
-        bank_deg=_clean(state, "roll_deg"),
-        height_agl_m=_clean(state, "alt_agl_m"),
+        nz_g=v["nz_g"],
+        ias_kt=v["ias_kt"],
+        tas_kt=v["tas_kt"],
+        pitch_deg=v["pitch_deg"],
+        bank_deg=v["roll_deg"],
+        height_agl_m=v["alt_agl_m"],
+        lat_deg=v["lat_deg"],
+        lon_deg=v["lon_deg"],
+        alt_msl_m=v["alt_msl_m"],
         valid=not stale,
         stale_fields=tuple(stale),
-        **{n: _clean(state, n) for n in _PASSED},
     )
     # The first sample of a stream is kept although it cannot show a turn rate yet, unless
     # something else is wrong with it too.

@@ -11,8 +11,9 @@ NaN and the field marked BAD until a plausible value arrives; each one is counte
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
-from tactile_hil.model import AircraftState, plausible
+from tactile_hil.model import PLAUSIBLE, AircraftState
 from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, DrefValue, RrefReply
 from tactile_hil.sim.xplane.versions import VersionMap, conversions
 
@@ -43,15 +44,23 @@ class StateAssembler:
         self._bad: set[str] = set()
         self.rejected = 0  # values not plausible, stored as NaN with the field BAD
 
-    def _take(self, name: str, value: float, now_s: float) -> None:
-        self._stamps[name] = now_s
-        if plausible(name, value):
-            self._values[name] = value
-            self._bad.discard(name)
-        else:
-            self._values[name] = math.nan
-            self._bad.add(name)
-            self.rejected += 1
+    def _take(self, fields: Iterable[tuple[str, float]], now_s: float) -> int:
+        """Store each (field, value) received at ``now_s``; how many there were."""
+        # hot path: every field of every datagram, so one call for all, not one each.
+        values, stamps, bad = self._values, self._stamps, self._bad
+        taken = 0
+        for name, value in fields:
+            taken += 1
+            stamps[name] = now_s
+            lo, hi = PLAUSIBLE[name]
+            if lo <= value <= hi:  # model.plausible, inline
+                values[name] = value
+                bad.discard(name)
+            else:
+                values[name] = math.nan
+                bad.add(name)
+                self.rejected += 1
+        return taken
 
     def owns(self, index: int) -> bool:
         """True if RREF sender ``index`` is one of this assembler's subscriptions."""
@@ -59,14 +68,9 @@ class StateAssembler:
 
     def apply_rref(self, reply: RrefReply, now_s: float) -> int:
         """Take the pairs whose index this assembler owns; returns how many it took."""
-        taken = 0
-        for index, raw in reply.values:
-            target = self._rref.get(index)
-            if target is not None:
-                name, scale = target
-                self._take(name, raw * scale, now_s)
-                taken += 1
-        return taken
+        rref = self._rref
+        owned = [(rref[index], raw) for index, raw in reply.values if index in rref]
+        return self._take([(name, raw * scale) for (name, scale), raw in owned], now_s)
 
     def apply_dref(self, pkt: DrefValue, now_s: float) -> bool:
         """Take a DREF+ output row if it names a dataref of the map (same units as RREF)."""
@@ -74,7 +78,7 @@ class StateAssembler:
         if target is None:
             return False
         name, scale = target
-        self._take(name, pkt.value * scale, now_s)
+        self._take([(name, pkt.value * scale)], now_s)
         return True
 
     def apply_data(self, pkt: DataPacket, now_s: float) -> int:
@@ -82,14 +86,13 @@ class StateAssembler:
 
         A -999 slot means X-Plane did not send it: the field keeps its older stamp.
         """
-        taken = 0
-        for row in pkt.rows:
-            for slot, name, scale in self._data.get(row.index, ()):
-                raw = row.values[slot]
-                if raw != NOT_SENT:
-                    self._take(name, raw * scale, now_s)
-                    taken += 1
-        return taken
+        sent = [
+            (name, row.values[slot] * scale)
+            for row in pkt.rows
+            for slot, name, scale in self._data.get(row.index, ())
+            if row.values[slot] != NOT_SENT
+        ]
+        return self._take(sent, now_s)
 
     def state(self, now_s: float) -> AircraftState:
         """The current picture; ``t_s`` is ``now_s`` (X-Plane gives no sim time here)."""

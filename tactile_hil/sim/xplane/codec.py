@@ -193,7 +193,7 @@ def _rref_reply(pkt: bytes) -> RrefReply | Drop:
     if n > RREF_MAX_PAIRS:
         return Drop.OVERSIZED
     pairs = tuple(_PAIR.iter_unpack(memoryview(pkt)[PROLOGUE_LEN:]))
-    if any(index < 0 for index, _ in pairs):
+    if min(pairs)[0] < 0:  # tuples compare by index first: the smallest one, in C
         return Drop.INCONSISTENT
     return RrefReply(pairs)
 

@@ -118,8 +118,8 @@ class XPlaneFlight:
         rejected = self._asm.rejected
         named = False
         if isinstance(pkt, RrefReply):
-            for index, value in pkt.values:
-                if index == VERSION_INDEX and known is None and VERSIONS[0] <= value < VERSIONS[1]:
+            for index, value in pkt.values if known is None else ():
+                if index == VERSION_INDEX and VERSIONS[0] <= value < VERSIONS[1]:
                     self._use_version(int(value))
             self._expect_path()
             taken = self._asm.apply_rref(pkt, now_s)

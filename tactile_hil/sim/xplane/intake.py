@@ -24,8 +24,8 @@ re-subscription went out during the silence), or when X-Plane's address changes.
 
 from __future__ import annotations
 
-from collections.abc import Container
 from dataclasses import dataclass, field
+from operator import itemgetter
 
 import structlog
 
@@ -34,6 +34,7 @@ from tactile_hil.sim.xplane.codec import DecodeStats, FromXPlane, RrefReply, dec
 log = structlog.get_logger(__name__)
 
 Address = tuple[str, int]
+_INDEX = itemgetter(0)  # of an RREF (index, value) pair
 
 
 @dataclass(slots=True)
@@ -98,7 +99,7 @@ class Intake:
         self.stats.source = None if self.source is None else f"{ip}:{self.source_port}"
 
     def admit(
-        self, data: bytes, sender: Address, subscribed: Container[int], relearn: bool
+        self, data: bytes, sender: Address, subscribed: frozenset[int], relearn: bool
     ) -> FromXPlane | None:
         """The packet in ``data`` if it is X-Plane's and of use, else None (counted).
 
@@ -117,7 +118,7 @@ class Intake:
         if not isinstance(pkt, self.expects):
             stats.unexpected += 1
             return None
-        if isinstance(pkt, RrefReply):
+        if isinstance(pkt, RrefReply) and not subscribed.issuperset(map(_INDEX, pkt.values)):
             owned = tuple(pair for pair in pkt.values if pair[0] in subscribed)
             if not owned:
                 stats.unsubscribed += 1
