@@ -116,16 +116,20 @@ def _interleaved_times(
     return out
 
 
+def _nothing(inputs: FlcInputs) -> None:
+    """The floor of a timed call: what the clock and a Python call cost by themselves."""
+
+
 def _against_python(
     flc: CompiledFlc, rng: np.random.Generator, rounds: int, paced_calls: int
 ) -> dict[str, list[float]]:
-    """Thread CPU µs per call of ``evaluate`` and ``evaluate_python`` on the same inputs:
-    back to back in ``rounds`` alternating rounds, then ``paced_calls`` calls of each, every
-    one after a PACED_GAP_S sleep (cold caches, as in the daemon), the two alternating."""
+    """Thread CPU µs per call of ``evaluate``, ``evaluate_python`` and a no-op (the floor) on
+    the same inputs: back to back in ``rounds`` alternating rounds, then ``paced_calls`` calls
+    of each, every one after a PACED_GAP_S sleep (cold caches, as in the daemon), in turn."""
     per_round = 4000
     pool = _as_inputs(agreement_inputs(rng, max(rounds * per_round, paced_calls))[700:])
-    calls = (("c", flc.evaluate), ("py", flc.evaluate_python))
-    out: dict[str, list[float]] = {"c": [], "py": [], "c_paced": [], "py_paced": []}
+    calls = (("c", flc.evaluate), ("py", flc.evaluate_python), ("floor", _nothing))
+    out: dict[str, list[float]] = {key + kind: [] for key, _ in calls for kind in ("", "_paced")}
     cpu = time.thread_time_ns
     for r in range(rounds):
         for key, evaluate in calls:
@@ -134,7 +138,7 @@ def _against_python(
                 evaluate(inputs)
                 out[key].append((cpu() - c0) / 1e3)
     for i, inputs in enumerate(pool[:paced_calls]):
-        for key, evaluate in calls if i % 2 else calls[::-1]:
+        for key, evaluate in calls[i % 3 :] + calls[: i % 3]:
             time.sleep(PACED_GAP_S)
             c0 = cpu()
             evaluate(inputs)
@@ -171,10 +175,10 @@ def bench_figures(
     flc = CompiledFlc(defn)
     rng = np.random.default_rng(20261213)
     t = _interleaved_times(flc, defn, rng, rounds, skfuzzy_per_round)
-    vs = _against_python(flc, rng, rounds, paced_calls=60 * rounds)
     rates = _batch_rates(flc, rng)
     check = agreement_inputs(rng, agreement_random)
     worst = _worst_diff(flc, check)
+    vs = _against_python(flc, rng, rounds, paced_calls=60 * rounds)  # after: same checks
     med = statistics.median
     return {
         "flc_single_median_us": round(med(t["ours"]), 2),
@@ -185,6 +189,8 @@ def bench_figures(
         "flc_paced_cpu_median_us": round(med(vs["c_paced"]), 2),
         "flc_python_paced_cpu_median_us": round(med(vs["py_paced"]), 2),
         "flc_paced_speedup_vs_python": round(med(vs["py_paced"]) / med(vs["c_paced"]), 2),
+        "flc_floor_cpu_median_us": round(med(vs["floor"]), 2),
+        "flc_paced_floor_cpu_median_us": round(med(vs["floor_paced"]), 2),
         "flc_batch_per_s": round(med(rates)),
         "flc_skfuzzy_median_us": round(med(t["theirs"])),
         "flc_skfuzzy_cpu_median_us": round(med(t["theirs_cpu"])),
@@ -206,7 +212,8 @@ def bench_figures(
             "Python, per call in thread CPU time against evaluate on the same inputs, back to "
             f"back in {rounds} alternating rounds of 4000, and flc_*paced*: {60 * rounds} "
             f"calls of each, every call after a {PACED_GAP_S * 1e3:g} ms sleep as in a daemon "
-            "fed at 100 Hz (cold caches), alternating."
+            "fed at 100 Hz (cold caches), in turn; flc_*floor*: a no-op function timed the "
+            "same way beside them (the clock and a Python call)."
         ),
     }
 

@@ -18,9 +18,10 @@ with ``fallback=True``; an input outside its universe is clamped to it; an outpu
 no rule fires gets its fallback value with ``fallback=True``. Each case is counted in
 :class:`FlcStats`.
 
-Why compiled: a logic tick comes after an idle wait, with cold caches, and the Python path's
-objects cost ~4x more then than back to back; the C path touches a few kB of arrays.
-``evaluate`` equals ``evaluate_python`` bit for bit, stats included (tests/test_flc_core.py).
+Why compiled: a logic tick comes after an idle wait, when the caches are cold and the Python
+path costs ~7x what it costs back to back; the C path reads ~11 kB of arrays instead of
+touching hundreds of objects. ``evaluate`` equals ``evaluate_python`` bit for bit, stats
+included (tests/test_flc_core.py; docs/flc.md section 2.1).
 """
 
 from __future__ import annotations
