@@ -258,3 +258,35 @@ def test_crc_matches_its_bitwise_definition(data: bytes) -> None:
     assert crc16_ccitt_false(data) == _crc_bitwise(data)
     half = len(data) // 2
     assert crc16_ccitt_false(data[half:], crc16_ccitt_false(data[:half])) == _crc_bitwise(data)
+
+
+_u16, _u8 = st.integers(0, 0xFFFF), st.integers(0, 0xFF)
+_telems = st.builds(
+    Telem,
+    seq=_u8,
+    proto_version=_u8,
+    ack_seq=_u8,
+    state=_u8,
+    trip_count=_u16,
+    device_ms=st.integers(0, 0xFFFFFFFF),
+    fault_mask=_u16,
+    speed_drad_s=st.tuples(*[_u16] * 16),
+    drive_20mv=st.tuples(*[_u8] * 16),
+    rx_frames=_u16,
+    rx_errors=_u16,
+)
+
+
+@given(_telems)
+def test_telem_decodes_to_its_fields_and_si_values(msg: Telem) -> None:
+    """Every TELEM field lands where it belongs (the decoder unpacks by position), and the
+    SI values are each count times its unit, exactly."""
+    (got,) = FrameDecoder().feed(encode(msg))
+    assert got == msg
+    t = values.telemetry_from_message(msg)
+    assert t.speeds_rad_s == tuple(s * protocol.SPEED_UNIT_RAD_S for s in msg.speed_drad_s)
+    assert t.drive_v == tuple(d * protocol.DRIVE_UNIT_V for d in msg.drive_20mv)
+    assert (t.device_ms, t.ack_seq, t.trip_count, t.fault_mask) == (
+        msg.device_ms, msg.ack_seq, msg.trip_count, msg.fault_mask)  # fmt: skip
+    assert (t.rx_frames, t.rx_errors) == (msg.rx_frames, msg.rx_errors)
+    assert (t.armed, t.watchdog_tripped) == (bool(msg.state & 1), bool(msg.state & 2))

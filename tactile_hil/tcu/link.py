@@ -27,7 +27,6 @@ from tactile_hil.tcu.session import DeviceSession, Phase
 from tactile_hil.tcu.stats import TcuLinkStats
 from tactile_hil.tcu.supervision import LinkState
 from tactile_hil.tcu.transport import Endpoint, Port
-from tactile_hil.tcu.values import telemetry_from_message
 from tactile_hil.tcu.writer import FrameWriter, Outbox, Pacer
 
 log = structlog.get_logger(__name__)
@@ -121,8 +120,7 @@ class TcuLink:
     @property
     def latest_telemetry(self) -> Telemetry | None:
         """The newest valid telemetry (kept across reconnects; see ``state`` for freshness)."""
-        telem = self._device.telem
-        return None if telem is None else telemetry_from_message(telem)
+        return self._device.telemetry
 
     @property
     def latest_message(self) -> p.Telem | None:
@@ -384,14 +382,16 @@ class TcuLink:
     def _on_data(self, data: bytes) -> None:
         now = self._now()
         for msg in self._decoder.feed(data):
-            if isinstance(msg, p.Telem) and self._device.on_telem(msg, now):
-                self._deliver(msg)
+            if isinstance(msg, p.Telem):
+                telemetry = self._device.on_telem(msg, now)
+                if telemetry is not None:
+                    self._deliver(telemetry)
             elif isinstance(msg, p.Ident) and self._device.on_ident(msg) and self._wake:
                 self._wake.set()  # identified: PARAMS and ARM need not wait a period
 
-    def _deliver(self, msg: p.Telem) -> None:
+    def _deliver(self, telemetry: Telemetry) -> None:
         if self._on_telemetry is not None:
             try:
-                self._on_telemetry(telemetry_from_message(msg))
+                self._on_telemetry(telemetry)
             except Exception:  # a consumer's bug must not stop the read path
                 log.exception("tcu_telemetry_handler_failed")

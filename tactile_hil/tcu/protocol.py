@@ -43,6 +43,8 @@ _TACTOR = struct.Struct("<HBB")
 _ARM = struct.Struct("<BH")
 _PARAMS = struct.Struct("<BffHH")
 _TELEM = struct.Struct("<BBBHIH" + "H" * NUM_TACTORS + "B" * NUM_TACTORS + "HH")
+_DRIVES = 6 + NUM_TACTORS  # where TELEM's drives start among its unpacked fields
+_RX = _DRIVES + NUM_TACTORS  # and its rx_frames, rx_errors
 _HELLO = struct.Struct("<I")
 _IDENT = struct.Struct("<BIBBI")
 _HEADER = struct.Struct("<BB")
@@ -230,20 +232,8 @@ def _parse(mtype: int, seq: int, body: bytes) -> Message:
     if mtype == T_IDENT:
         return Ident(seq, *_IDENT.unpack(body))
     v = _TELEM.unpack(body)
-    n = NUM_TACTORS
-    return Telem(
-        seq=seq,
-        proto_version=v[0],
-        ack_seq=v[1],
-        state=v[2],
-        trip_count=v[3],
-        device_ms=v[4],
-        fault_mask=v[5],
-        speed_drad_s=tuple(v[6 : 6 + n]),
-        drive_20mv=tuple(v[6 + n : 6 + 2 * n]),
-        rx_frames=v[6 + 2 * n],
-        rx_errors=v[7 + 2 * n],
-    )
+    return Telem(seq, v[0], v[1], v[2], v[3], v[4], v[5], v[6:_DRIVES], v[_DRIVES:_RX], v[_RX],
+                 v[_RX + 1])  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)

@@ -15,10 +15,11 @@ import secrets
 
 import structlog
 
+from tactile_hil.model import Telemetry
 from tactile_hil.tcu import protocol as p
 from tactile_hil.tcu import supervision as sv
 from tactile_hil.tcu.stats import TcuLinkStats
-from tactile_hil.tcu.values import implausible
+from tactile_hil.tcu.values import implausible, telemetry_from_message
 
 log = structlog.get_logger("tactile_hil.tcu.link")
 
@@ -64,6 +65,7 @@ class DeviceSession:
         self._stale_after_s = stale_after_s
         self.want_armed = arm
         self.telem: p.Telem | None = None
+        self.telemetry: Telemetry | None = None  # telem in SI units, converted once
         self.telem_s: float | None = None  # when the last valid TELEM arrived (this port)
         self.identified = False  # on the current port
         self.ever_identified = False  # on any port: later connects are reconnects
@@ -122,21 +124,22 @@ class DeviceSession:
         self.identify()
         return True
 
-    def on_telem(self, msg: p.Telem, now_s: float) -> bool:
-        """Take a TELEM; False (and counted) if it is of another protocol version, came
-        before the port was identified (it may not be a TCU's), or carries a value no
-        motor can have (implausible)."""
+    def on_telem(self, msg: p.Telem, now_s: float) -> Telemetry | None:
+        """Take a TELEM; its telemetry in SI units (converted once, kept as ``telemetry``),
+        or None (and counted) if it is of another protocol version, came before the port
+        was identified (it may not be a TCU's), or carries a value no motor can have
+        (implausible)."""
         if not self.identified:
             self._stats.telemetry_unidentified += 1
-            return False
+            return None
         if implausible(msg) is not None:
             self._stats.telemetry_implausible += 1
-            return False
+            return None
         if msg.proto_version != p.PROTO_VERSION:
             if self._stats.bad_version == 0:
                 log.error("tcu_unknown_version", proto_version=msg.proto_version, arming=False)
             self._stats.bad_version += 1
-            return False
+            return None
         if sv.device_reset(self.telem, msg):
             self._stats.device_resets += 1
             self.params_due = True
@@ -145,9 +148,10 @@ class DeviceSession:
             self._stats.ack_latency_s = latency_s
             self._stats.frames_acked += 1
         self.telem = msg
+        self.telemetry = telemetry = telemetry_from_message(msg)
         self.telem_s = now_s
         self._stats.telemetry_received += 1
-        return True
+        return telemetry
 
     def took_all_off(self, seq: int, sent_s: float) -> bool:
         """A TELEM received since ``sent_s`` acknowledges the all-off command ``seq`` and
