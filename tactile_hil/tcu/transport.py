@@ -78,8 +78,7 @@ class SerialPort:
         return self._lost
 
     def write(self, data: bytes) -> None:
-        if not self._transport.is_closing():
-            self._transport.write(data)
+        self._transport.write(data)  # ignored once the transport is closing
 
     def pending_bytes(self) -> int:
         return self._transport.get_write_buffer_size()
