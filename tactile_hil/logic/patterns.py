@@ -112,18 +112,20 @@ def make_frame(
         on_ms, off_ms = layout.envelope
         cmd = TactorCommand(top_hz, on_ms, off_ms)
         return TactileFrame(t_s=t_s, tactors=(cmd,) * NUM_TACTORS, cue=Cue.ALERT_ENVELOPE)
-    trusted = not out.fallback and all(
-        math.isfinite(v) for v in (out.vertical, out.side, out.frequency_hz)
+    isfinite = math.isfinite
+    trusted = not out.fallback and (
+        isfinite(out.vertical) and isfinite(out.side) and isfinite(out.frequency_hz)
     )
     if not trusted and not (vertical_alert or side_alert):
         return no_data_frame(t_s, layout)
 
     tactors = [OFF] * NUM_TACTORS
     cue = Cue.DISPLAY
-    alert = TactorCommand(top_hz, *layout.alert)
-    shown = TactorCommand(
-        remap_hz(out.frequency_hz, layout.flc_frequency_hz, freq_band_hz), *layout.display
-    )
+    alert = TactorCommand(top_hz, *layout.alert) if vertical_alert or side_alert else OFF
+    shown = OFF
+    if trusted:
+        hz = remap_hz(out.frequency_hz, layout.flc_frequency_hz, freq_band_hz)
+        shown = TactorCommand(hz, *layout.display)
     v_slot, s_slot = slots if slots is not None else (slot_of(out.vertical), slot_of(out.side))
     if vertical_alert:
         for i in layout.vertical_tactors:
