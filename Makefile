@@ -7,7 +7,8 @@ STAMP := $(VENV)/.installed
 .PHONY: demo test lint typecheck pytest firmware-test firmware clean bench system-packages
 
 # The C extension is built by the install: a changed source installs (compiles) again.
-$(STAMP): pyproject.toml setup.py tactile_hil/tactor/_core.c tactile_hil/logic/flc/_core.c
+$(STAMP): pyproject.toml setup.py tactile_hil/tactor/_core.c tactile_hil/logic/flc/_core.c \
+		tactile_hil/logic/_envelope.c
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'

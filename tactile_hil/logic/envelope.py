@@ -30,16 +30,32 @@ Proximity: clip(1 - margin / band, 0, 1), rising linearly through the aircraft's
 band to 1 at the limit. For the bank limits the band is capped at the limit itself, and
 eq 15's "wings level" is read as |bank| <= wings_level_tolerance_deg: an exact 0 deg limit
 would otherwise alert during every flare.
+
+Compiled: :func:`compile_envelope` reads an aircraft's numbers once and hands them to the
+C extension ``_envelope``, whose ``evaluate(fd)`` is ``evaluate_envelope(fd, aircraft)``
+bit for bit (tests/test_envelope_core.py); the pipeline runs that one, since a tick comes
+after an idle wait with cold caches and the nine result objects cost most then. The
+functions here stay the definition (``tactile-hil explain``, the paper and the tests read
+them).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import fields
 from operator import attrgetter
 
 from tactile_hil.config.aircraft import AircraftConfig
 from tactile_hil.model import EnvelopeStatus, FlightData, LimitStatus
 from tactile_hil.units import G_MPS2, KT_TO_MPS
+
+try:
+    from tactile_hil.logic._envelope import Envelope
+except ImportError as exc:  # a checkout whose extension was never built, or is stale
+    raise ImportError(
+        "tactile_hil.logic._envelope is not built: run `make .venv/.installed` "
+        "(or `pip install -e .`) to compile tactile_hil/logic/_envelope.c"
+    ) from exc
 
 _PROXIMITY = attrgetter("proximity")
 
@@ -169,4 +185,39 @@ def evaluate_envelope(fd: FlightData, aircraft: AircraftConfig) -> EnvelopeStatu
         bank_prox=max(b_h.proximity, b_all.proximity),
         envelope_prox=max(n_up.proximity, n_lo.proximity),
         binding=top.name if top.proximity > 0.0 else "none",
+    )
+
+
+# What the compiled evaluation reads of an AircraftConfig, in the order of _envelope.c's
+# N_ enum; the units' factors follow (so the C file holds no number of its own).
+NUMBERS = (
+    "k_per_s", "vne_kt", "vs_kt", "vs_inverted_kt", "n_pos_g", "n_neg_g",
+    "pitch_max_deg", "pitch_min_deg", "bank_max_deg", "min_flying_ias_kt", "ground_agl_m",
+    "bank_height.wings_level_at_or_below_m", "bank_height.ramp_height_m",
+    "bank_height.ramp_bank_deg", "bank_height.wings_level_tolerance_deg",
+    "bands.gamma_deg", "bands.pitch_deg", "bands.bank_deg", "bands.nz_g",
+)  # fmt: skip
+# EnvelopeStatus.limits' names and units, in its order (_envelope.c's L_ enum).
+LIMITS = (
+    ("gamma_upper", "deg"), ("gamma_lower", "deg"), ("bank_height", "deg"), ("bank", "deg"),
+    ("pitch_upper", "deg"), ("pitch_lower", "deg"), ("nz_upper", "g"), ("nz_lower", "g"),
+)  # fmt: skip
+# The FlightData fields it reads (_envelope.c's F_ enum).
+READ = ("gamma_deg", "nx_g", "ias_kt", "bank_deg", "height_agl_m", "pitch_deg", "nz_g")
+
+
+def compile_envelope(aircraft: AircraftConfig) -> Envelope:
+    """``evaluate_envelope(fd, aircraft)`` as ``compile_envelope(aircraft).evaluate(fd)``:
+    the aircraft's numbers read here, once (a reload builds a new one)."""
+    numbers = [float(attrgetter(name)(aircraft)) for name in NUMBERS]
+    return Envelope(
+        (*numbers, KT_TO_MPS, G_MPS2, math.degrees(1.0)),
+        tuple(name for name, _ in LIMITS),
+        tuple(unit for _, unit in LIMITS),
+        "none",
+        READ,
+        LimitStatus,
+        tuple(f.name for f in fields(LimitStatus)),
+        EnvelopeStatus,
+        tuple(f.name for f in fields(EnvelopeStatus)),
     )
