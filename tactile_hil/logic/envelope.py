@@ -50,7 +50,7 @@ from tactile_hil.model import EnvelopeStatus, FlightData, LimitStatus
 from tactile_hil.units import G_MPS2, KT_TO_MPS
 
 try:
-    from tactile_hil.logic._envelope import Envelope
+    from tactile_hil.logic._envelope import Envelope as Envelope  # re-exported: its type
 except ImportError as exc:  # a checkout whose extension was never built, or is stale
     raise ImportError(
         "tactile_hil.logic._envelope is not built: run `make .venv/.installed` "

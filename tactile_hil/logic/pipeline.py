@@ -8,13 +8,13 @@ rate and n_x need a derivative) and the FLC's counters.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from tactile_hil.config.aircraft import AUTO, AircraftConfig, load_aircraft
 from tactile_hil.config.loader import blame, config_path
 from tactile_hil.config.profiles import GENERIC
 from tactile_hil.errors import ConfigError
-from tactile_hil.logic.envelope import evaluate_envelope
+from tactile_hil.logic.envelope import Envelope, compile_envelope
 from tactile_hil.logic.flc.compiled import CompiledFlc
 from tactile_hil.logic.flc.definition import load_flc
 from tactile_hil.logic.flightdata import FlightDataTracker
@@ -71,6 +71,10 @@ class Pipeline:
     freq_band_hz: tuple[float, float]
     tracker: FlightDataTracker
     held: Held = (None, None)
+    envelope: Envelope = field(init=False, repr=False, compare=False)  # of aircraft, compiled
+
+    def __post_init__(self) -> None:
+        self.envelope = compile_envelope(self.aircraft)
 
     def step(self, state: AircraftState, now_s: float, wall_s: float) -> TickRecord:
         """Run every stage on ``state`` as seen at daemon time ``now_s``."""
@@ -91,7 +95,7 @@ class Pipeline:
     def evaluate(self, fd: FlightData, t_s: float, held: Held = (None, None)) -> Stages:
         """Every stage after the flight data (``tactile-hil explain`` enters here, with
         nothing ``held`` on show)."""
-        env = evaluate_envelope(fd, self.aircraft)
+        env = self.envelope.evaluate(fd)
         inputs = flc_inputs(fd, env)
         if not fd.valid:
             # A stale or bad field: show the "no data" cue, never a frozen flight path.
