@@ -133,6 +133,8 @@ def command_changed(sent: tuple[TactorCommand, ...] | None, new: tuple[TactorCom
     if sent is None:
         return True
     for a, b in zip(sent, new, strict=True):
+        if a is b:
+            continue  # the same command (OFF, or one kept by the pattern): most tactors
         if a.active != b.active or a.on_ms != b.on_ms or a.off_ms != b.off_ms:
             return True
         if abs(a.frequency_hz - b.frequency_hz) > CHANGE_FREQ_HZ:
