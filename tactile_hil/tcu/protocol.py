@@ -10,6 +10,7 @@ from __future__ import annotations
 import struct
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from itertools import starmap
 
 from tactile_hil.model import NUM_TACTORS
 from tactile_hil.tcu import cobs
@@ -167,7 +168,7 @@ def message_body(msg: Message) -> tuple[int, bytes]:
     if isinstance(msg, Heartbeat):
         return T_HEARTBEAT, b""
     if isinstance(msg, CmdAll):
-        parts = map(_TACTOR.pack, msg.freq_dhz, msg.on_10ms, msg.off_10ms)
+        parts = starmap(_TACTOR.pack, zip(msg.freq_dhz, msg.on_10ms, msg.off_10ms, strict=True))
         return T_CMD_ALL, command_body(parts, msg.flags)
     if isinstance(msg, Arm):
         return T_ARM, _ARM.pack(1 if msg.arm else 0, msg.token)
