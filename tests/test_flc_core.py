@@ -151,3 +151,11 @@ def test_malformed_tables_are_refused_not_read() -> None:
     for k, bad in ((line_lit, bad_index), (line_lit, wrong_type), (line_lit - 1, short)):
         with pytest.raises(ValueError, match=f"table {k}"):
             _core.Flc(*args, tuple(bad if j == k else t for j, t in enumerate(tables)))
+    # An object whose init failed evaluates nothing and takes no second init.
+    failed = _core.Flc.__new__(_core.Flc)
+    with pytest.raises(ValueError, match="table 4"):
+        failed.__init__(*args, tuple(short if j == 4 else t for j, t in enumerate(tables)))
+    with pytest.raises(RuntimeError, match="not initialised"):
+        failed.evaluate(FlcInputs(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), FlcStats())
+    with pytest.raises(RuntimeError, match="already initialised"):
+        failed.__init__(*args, tuple(tables))

@@ -34,9 +34,11 @@ enum {
 static const char T_FORMAT[T_COUNT + 1] = "ddidiiddiiiiididiiid";
 enum { C_EVALUATIONS, C_NONFINITE, C_CLAMPED, C_NO_RULE, C_COUNT }; /* the counters' names */
 enum { PIECE = 9 }; /* s_hi, s_lo, a0, a1, a2, m0, m1, m2, m3 (geometry.py's Piece) */
+enum { MAX_INPUTS = 16, MAX_OUTPUTS = 8 }; /* the sizes of two arrays on the stack */
 
 typedef struct {
     PyObject_HEAD
+    int ready; /* set by a complete init: the tables are checked */
     Py_ssize_t n_in, n_lit, n_slot, n_out;
     void *t[T_COUNT];
     Py_ssize_t len[T_COUNT];
@@ -45,7 +47,7 @@ typedef struct {
     PyObject *output_type;  /* a dataclass of n_out floats and the fallback flag */
     PyObject *fields;       /* tuple: its field names */
     PyObject *safe;         /* returned as it is for a non-finite input */
-    double *x, *mu, *cut;   /* scratch: per input, per literal, per slot */
+    double *mu, *cut;       /* scratch: per literal, per slot */
     int *nonzero, *active, *n_active; /* per literal; per output: up to n_slot slots */
 } Flc;
 
@@ -66,7 +68,7 @@ static Py_ssize_t bisect_right(const double *a, Py_ssize_t n, double x) {
 }
 
 /* Stage 1: the non-zero memberships. 0: ok, 1: ok and clamped, -1: a non-finite input. */
-static int fuzzify(Flc *c, Py_ssize_t *n_nonzero) {
+static int fuzzify(Flc *c, const double *xs, Py_ssize_t *n_nonzero) {
     const double *lo = D(c, T_LO), *hi = D(c, T_HI), *breaks = D(c, T_BREAKS);
     const double *slope = D(c, T_LINE_SLOPE), *icpt = D(c, T_LINE_ICPT);
     const int *bs = I(c, T_BREAK_START), *ls = I(c, T_LINE_START), *lit = I(c, T_LINE_LIT);
@@ -74,7 +76,7 @@ static int fuzzify(Flc *c, Py_ssize_t *n_nonzero) {
     Py_ssize_t nz = 0;
     memset(c->mu, 0, (size_t)c->n_lit * sizeof(double));
     for (Py_ssize_t i = 0; i < c->n_in; i++) {
-        double x = c->x[i];
+        double x = xs[i];
         if (!(lo[i] <= x && x <= hi[i])) {
             if (x != x || x == INFINITY || x == -INFINITY) return -1;
             x = x < lo[i] ? lo[i] : hi[i];
@@ -168,13 +170,13 @@ static int count(Flc *c, PyObject *stats, int which) {
     return rc;
 }
 
-static int read_inputs(Flc *c, PyObject *inputs) {
+static int read_inputs(const Flc *c, PyObject *inputs, double *xs) {
     for (Py_ssize_t i = 0; i < c->n_in; i++) {
         PyObject *v = PyObject_GetAttr(inputs, PyTuple_GET_ITEM(c->names, i));
         if (v == NULL) return -1;
-        c->x[i] = PyFloat_AsDouble(v);
+        xs[i] = PyFloat_AsDouble(v);
         Py_DECREF(v);
-        if (c->x[i] == -1.0 && PyErr_Occurred()) return -1;
+        if (xs[i] == -1.0 && PyErr_Occurred()) return -1;
     }
     return 0;
 }
@@ -202,26 +204,28 @@ static PyObject *Flc_evaluate(Flc *c, PyObject *const *args, Py_ssize_t nargs) {
         PyErr_SetString(PyExc_TypeError, "evaluate(inputs, stats)");
         return NULL;
     }
-    if (c->names == NULL) {
+    if (!c->ready) {
         PyErr_SetString(PyExc_RuntimeError, "Flc was not initialised");
         return NULL;
     }
+    /* The stages run with no Python code between them (it could call evaluate again and
+     * overwrite the scratch): the inputs are read first, the counts come after. */
     PyObject *stats = args[1];
-    if (count(c, stats, C_EVALUATIONS) < 0 || read_inputs(c, args[0]) < 0) return NULL;
+    double xs[MAX_INPUTS], values[MAX_OUTPUTS];
+    if (count(c, stats, C_EVALUATIONS) < 0 || read_inputs(c, args[0], xs) < 0) return NULL;
     Py_ssize_t n_nonzero;
-    int clamped = fuzzify(c, &n_nonzero);
+    int clamped = fuzzify(c, xs, &n_nonzero);
     if (clamped < 0) {
         if (count(c, stats, C_NONFINITE) < 0) return NULL;
         Py_INCREF(c->safe);
         return c->safe;
     }
-    if (clamped && count(c, stats, C_CLAMPED) < 0) return NULL;
     fire(c, n_nonzero);
-    double values[8];
     int fell_back = 0;
     memcpy(values, c->t[T_FALLBACK], (size_t)c->n_out * sizeof(double));
     for (int out = 0; out < c->n_out; out++)
         if (!centroid(c, out, &values[out])) fell_back = 1;
+    if (clamped && count(c, stats, C_CLAMPED) < 0) return NULL;
     if (fell_back && count(c, stats, C_NO_RULE) < 0) return NULL;
     return make_output(c, values, fell_back);
 }
@@ -279,9 +283,9 @@ static int check_tables(Flc *c) {
     c->n_slot = c->len[T_SLOT_OUTPUT];
     c->n_out = c->len[T_FALLBACK];
     Py_ssize_t n_and = c->len[T_GUARD_SLOT], n_sub = c->len[T_SUB_SIGN];
-    if (c->len[T_HI] != n_in || PyTuple_GET_SIZE(c->names) != n_in || c->n_out < 1 ||
-        PyTuple_GET_SIZE(c->fields) != c->n_out + 1 ||
-        c->n_out > 8 || c->len[T_LINE_SLOPE] != c->len[T_LINE_LIT] ||
+    if (c->len[T_HI] != n_in || PyTuple_GET_SIZE(c->names) != n_in || n_in > MAX_INPUTS ||
+        c->n_out < 1 || c->n_out > MAX_OUTPUTS || PyTuple_GET_SIZE(c->fields) != c->n_out + 1 ||
+        c->len[T_LINE_SLOPE] != c->len[T_LINE_LIT] ||
         c->len[T_LINE_ICPT] != c->len[T_LINE_LIT] || c->len[T_PIECES] % PIECE != 0) {
         PyErr_SetString(PyExc_ValueError, "the tables' sizes disagree");
         return -1;
@@ -307,44 +311,41 @@ static int check_tables(Flc *c) {
 }
 
 static int Flc_init(Flc *c, PyObject *args, PyObject *kwds) {
-    PyObject *names, *counters, *tables;
+    PyObject *names, *counters, *output_type, *fields, *safe, *tables;
     (void)kwds;
-    if (c->names != NULL) {
+    if (c->safe != NULL) { /* once only, even after a failed init */
         PyErr_SetString(PyExc_RuntimeError, "Flc is already initialised");
         return -1;
     }
     if (!PyArg_ParseTuple(args, "O!O!O!O!OO!", &PyTuple_Type, &names, &PyTuple_Type, &counters,
-                          &PyType_Type, &c->output_type, &PyTuple_Type, &c->fields, &c->safe,
+                          &PyType_Type, &output_type, &PyTuple_Type, &fields, &safe,
                           &PyTuple_Type, &tables))
         return -1;
     if (PyTuple_GET_SIZE(counters) != C_COUNT || PyTuple_GET_SIZE(tables) != T_COUNT) {
         PyErr_Format(PyExc_ValueError, "need %d counter names and %d tables", C_COUNT, T_COUNT);
         return -1;
     }
-    Py_INCREF(c->output_type);
-    Py_INCREF(c->fields);
-    Py_INCREF(c->safe);
-    for (int k = 0; k < C_COUNT; k++) {
-        c->counter[k] = PyTuple_GET_ITEM(counters, k);
-        Py_INCREF(c->counter[k]);
-    }
+    /* Held from here on (Flc_dealloc releases them, also after a failed init). */
+    c->output_type = Py_NewRef(output_type);
+    c->fields = Py_NewRef(fields);
+    c->safe = Py_NewRef(safe);
+    for (int k = 0; k < C_COUNT; k++) c->counter[k] = Py_NewRef(PyTuple_GET_ITEM(counters, k));
     for (int k = 0; k < T_COUNT; k++)
         if (take_table(c, k, PyTuple_GET_ITEM(tables, k)) < 0) return -1;
-    Py_INCREF(names);
-    c->names = names;
+    c->names = Py_NewRef(names);
     if (check_tables(c) < 0) return -1;
-    size_t nd = (size_t)(c->n_in + c->n_lit + c->n_slot);
+    size_t nd = (size_t)(c->n_lit + c->n_slot);
     size_t ni = (size_t)(c->n_lit + c->n_out * c->n_slot + c->n_out);
-    c->x = PyMem_Malloc(nd * sizeof(double) + 1);
+    c->mu = PyMem_Malloc(nd * sizeof(double) + 1);
     c->nonzero = PyMem_Malloc(ni * sizeof(int) + 1);
-    if (c->x == NULL || c->nonzero == NULL) {
+    if (c->mu == NULL || c->nonzero == NULL) {
         PyErr_NoMemory();
         return -1;
     }
-    c->mu = c->x + c->n_in;
     c->cut = c->mu + c->n_lit;
     c->active = c->nonzero + c->n_lit;
     c->n_active = c->active + c->n_out * c->n_slot;
+    c->ready = 1;
     return 0;
 }
 
@@ -355,7 +356,7 @@ static void Flc_dealloc(Flc *c) {
     Py_XDECREF(c->output_type);
     Py_XDECREF(c->fields);
     Py_XDECREF(c->safe);
-    PyMem_Free(c->x);
+    PyMem_Free(c->mu);
     PyMem_Free(c->nonzero);
     Py_TYPE(c)->tp_free((PyObject *)c);
 }
