@@ -143,18 +143,25 @@ def test_malformed_tables_are_refused_not_read() -> None:
     names = (("gamma_deg",) * 6, tuple(FlcStats.__dataclass_fields__))
     args = (*names, FlcOutput, tuple(FlcOutput.__dataclass_fields__), flc._safe)
     _core.Flc(*args, tuple(tables))  # the good ones are taken
-    line_lit = 5
+    breaks, line_start, line_lit = 3, 4, 5  # their places in _core.c's T_ enum
     bad_index = tables[line_lit].copy()
     bad_index[0] = len(flc._literal)
-    wrong_type = tables[line_lit].astype(np.float64)
-    short = tables[line_lit - 1][:-1]
-    for k, bad in ((line_lit, bad_index), (line_lit, wrong_type), (line_lit - 1, short)):
-        with pytest.raises(ValueError, match=f"table {k}"):
+    late_start = tables[breaks].copy()  # the first interval starts above the universe's lo
+    late_start[0] += 1e-9
+    short = tables[line_start][:-1]
+    cases = [
+        (line_lit, bad_index, "table 5"),
+        (line_lit, tables[line_lit].astype(np.float64), "table 5"),
+        (line_start, short, "table 4"),
+        (breaks, late_start, "input 0"),
+    ]
+    for k, bad, reason in cases:
+        with pytest.raises(ValueError, match=reason):
             _core.Flc(*args, tuple(bad if j == k else t for j, t in enumerate(tables)))
     # An object whose init failed evaluates nothing and takes no second init.
     failed = _core.Flc.__new__(_core.Flc)
     with pytest.raises(ValueError, match="table 4"):
-        failed.__init__(*args, tuple(short if j == 4 else t for j, t in enumerate(tables)))
+        failed.__init__(*args, tuple(short if j == line_start else t for j, t in enumerate(tables)))
     with pytest.raises(RuntimeError, match="not initialised"):
         failed.evaluate(FlcInputs(0.0, 0.0, 0.0, 0.0, 0.0, 0.0), FlcStats())
     with pytest.raises(RuntimeError, match="already initialised"):

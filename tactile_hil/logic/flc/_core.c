@@ -39,7 +39,7 @@ enum { MAX_INPUTS = 16, MAX_OUTPUTS = 8 }; /* the sizes of two arrays on the sta
 typedef struct {
     PyObject_HEAD
     int ready; /* set by a complete init: the tables are checked */
-    Py_ssize_t n_in, n_lit, n_slot, n_out;
+    Py_ssize_t n_in, n_lit, n_slot, n_out, n_nonzero_max;
     void *t[T_COUNT];
     Py_ssize_t len[T_COUNT];
     PyObject *names;        /* tuple: the inputs' attribute names, in input order */
@@ -48,7 +48,7 @@ typedef struct {
     PyObject *fields;       /* tuple: its field names */
     PyObject *safe;         /* returned as it is for a non-finite input */
     double *mu, *cut;       /* scratch: per literal, per slot */
-    int *nonzero, *active, *n_active; /* per literal; per output: up to n_slot slots */
+    int *nonzero, *active, *n_active; /* n_nonzero_max; per output: up to n_slot slots */
 } Flc;
 
 #define D(c, k) ((const double *)(c)->t[k])
@@ -302,11 +302,20 @@ static int check_tables(Flc *c) {
         check_index(c, T_OTHERS, c->n_lit) < 0 || check_index(c, T_SLOT_OUTPUT, c->n_out) < 0 ||
         check_index(c, T_MEMBERS, c->n_slot) < 0)
         return -1;
-    for (Py_ssize_t i = 0; i < n_in; i++)
-        if (I(c, T_BREAK_START)[i] == I(c, T_BREAK_START)[i + 1]) {
-            PyErr_Format(PyExc_ValueError, "input %zd has no interval", i);
+    /* Each input's intervals start at its lo (a clamped x finds one); fuzzify's list of
+     * non-zero literals holds at most the most lines of an interval, summed over inputs. */
+    const int *bs = I(c, T_BREAK_START), *ls = I(c, T_LINE_START);
+    c->n_nonzero_max = 0;
+    for (Py_ssize_t i = 0; i < n_in; i++) {
+        if (bs[i] == bs[i + 1] || !(D(c, T_BREAKS)[bs[i]] <= D(c, T_LO)[i])) {
+            PyErr_Format(PyExc_ValueError, "input %zd: no interval starts at its lo", i);
             return -1;
         }
+        int most = 0;
+        for (int g = bs[i]; g < bs[i + 1]; g++)
+            if (ls[g + 1] - ls[g] > most) most = ls[g + 1] - ls[g];
+        c->n_nonzero_max += most;
+    }
     return 0;
 }
 
@@ -335,7 +344,7 @@ static int Flc_init(Flc *c, PyObject *args, PyObject *kwds) {
     c->names = Py_NewRef(names);
     if (check_tables(c) < 0) return -1;
     size_t nd = (size_t)(c->n_lit + c->n_slot);
-    size_t ni = (size_t)(c->n_lit + c->n_out * c->n_slot + c->n_out);
+    size_t ni = (size_t)(c->n_nonzero_max + c->n_out * c->n_slot + c->n_out);
     c->mu = PyMem_Malloc(nd * sizeof(double) + 1);
     c->nonzero = PyMem_Malloc(ni * sizeof(int) + 1);
     if (c->mu == NULL || c->nonzero == NULL) {
@@ -343,7 +352,7 @@ static int Flc_init(Flc *c, PyObject *args, PyObject *kwds) {
         return -1;
     }
     c->cut = c->mu + c->n_lit;
-    c->active = c->nonzero + c->n_lit;
+    c->active = c->nonzero + c->n_nonzero_max;
     c->n_active = c->active + c->n_out * c->n_slot;
     c->ready = 1;
     return 0;
