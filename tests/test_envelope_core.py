@@ -11,11 +11,15 @@ absurd airspeed) is the compiled one's too.
 
 from __future__ import annotations
 
+import gc
 import math
 import random
 import struct
+import sys
 from collections.abc import Callable, Iterator
 from dataclasses import fields, replace
+from operator import attrgetter
+from types import SimpleNamespace
 
 import pytest
 from hypothesis import given, settings
@@ -23,7 +27,15 @@ from hypothesis import strategies as st
 
 from tactile_hil.config.aircraft import AircraftConfig, load_aircraft
 from tactile_hil.config.loader import CONFIG_ROOT
-from tactile_hil.logic.envelope import LIMITS, compile_envelope, evaluate_envelope, gamma_limit_args
+from tactile_hil.logic.envelope import (
+    LIMITS,
+    NUMBERS,
+    READ,
+    Envelope,
+    compile_envelope,
+    evaluate_envelope,
+    gamma_limit_args,
+)
 from tactile_hil.model import EnvelopeStatus, FlightData, LimitStatus
 
 SHIPPED = sorted(p.stem for p in (CONFIG_ROOT / "aircraft").glob("*.yaml"))
@@ -274,4 +286,45 @@ def test_bad_input_is_a_clear_error() -> None:
     with pytest.raises(TypeError):
         core.evaluate(replace(BASE, nz_g="1.0"))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="numbers"):
-        type(core)((), (), (), "none", (), LimitStatus, (), EnvelopeStatus, ())
+        type(core)((), (), (), "none", FlightData, (), LimitStatus, (), EnvelopeStatus, ())
+
+
+def test_any_object_with_the_fields_reads_as_a_flight_data() -> None:
+    """A FlightData's slots are read directly; anything else through its attributes."""
+    fd = replace(BASE, bank_deg=50.0, height_agl_m=20.0, ias_kt=45.0)
+    like = SimpleNamespace(**{f.name: getattr(fd, f.name) for f in fields(FlightData)})
+    core = compile_envelope(C172)
+    assert fingerprint(core.evaluate(like)) == fingerprint(core.evaluate(fd))  # type: ignore[arg-type]
+    with pytest.raises(AttributeError, match="gamma_deg"):
+        core.evaluate(object.__new__(FlightData))  # its slots never set
+
+
+def test_the_result_types_must_have_slots() -> None:
+    """Fields are written at their slots' offsets: a type without such slots is refused."""
+    names = tuple(n for n, _ in LIMITS)
+    status_fields = tuple(f.name for f in fields(EnvelopeStatus))
+    with pytest.raises(TypeError, match=r"complex\.real is not a slot"):
+        Envelope((1.0,) * 22, names, names, "none", FlightData, READ, complex, ("real",) * 7,
+                 EnvelopeStatus, status_fields)  # type: ignore[arg-type]  # fmt: skip
+
+
+def test_no_reference_is_lost_or_kept() -> None:
+    """What evaluate reads, returns and raises leaves every count as it was."""
+    unique = [f"{name}!" for name, _ in LIMITS]  # strings and floats no other object holds
+    core = Envelope(
+        (*(float(attrgetter(n)(C172)) for n in NUMBERS), 1.0, 9.8, 57.3),
+        tuple(unique), tuple(unique), "none!", FlightData, READ, LimitStatus,
+        tuple(f.name for f in fields(LimitStatus)), EnvelopeStatus,
+        tuple(f.name for f in fields(EnvelopeStatus)),
+    )  # fmt: skip
+    fd = replace(BASE, ias_kt=float("87.25"), gamma_deg=float("1.5"), nz_g=float("7.5"))
+    overflow = replace(BASE, ias_kt=float("1e200"))
+    watched = [fd.ias_kt, fd.gamma_deg, fd.nz_g, overflow.ias_kt, *unique, "none!"]
+    gc.collect()
+    before = [sys.getrefcount(x) for x in watched]
+    for _ in range(1000):
+        core.evaluate(fd)
+        with pytest.raises(OverflowError):
+            core.evaluate(overflow)
+    gc.collect()
+    assert [sys.getrefcount(x) for x in watched] == before

@@ -1,7 +1,7 @@
 /* The compiled evaluate_envelope: the limits of tactile_hil/logic/envelope.py for one sample.
  *
  * Nothing here is an aircraft: Envelope() takes the aircraft's numbers, the limits' names and
- * units, the FlightData fields to read and the two result types from envelope.py
+ * units, the FlightData type and fields to read and the two result types from envelope.py
  * (compile_envelope reads them from an AircraftConfig once). This file only does the
  * arithmetic of envelope.py's evaluate_envelope, operation for operation: the same order, the
  * same comparisons (Python's min and max keep the first of equals, so py_min/py_max), the
@@ -10,11 +10,16 @@
  * (tests/test_envelope_core.py).
  *
  * evaluate(fd) returns a new EnvelopeStatus of eight new LimitStatus, their fields set as
- * their dataclass __init__ sets them (object.__setattr__, by the field names given), without
- * running that Python: nine objects cost ~10 us to construct in Python after an idle wait.
+ * their dataclass __init__ sets them, without running that Python (constructing those nine
+ * is most of the Python stage's ~80 us of thread CPU after an idle wait). The fields are
+ * slots (the dataclasses have slots=True), so they are written, and a FlightData's read, at
+ * the offsets of their member descriptors, found by name when the Envelope is built: after an
+ * idle wait each trip through the generic attribute machinery costs ~0.15 us of cold code,
+ * and a call would make 69 of them.
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <structmember.h>
 #include <errno.h>
 #include <math.h>
 
@@ -47,7 +52,8 @@ typedef struct {
     PyObject *names, *units; /* tuples of L_COUNT str */
     PyObject *none;          /* `binding` when no limit is near */
     PyObject *read;          /* tuple of F_COUNT attribute names */
-    PyObject *limit_type, *limit_fields, *status_type, *status_fields;
+    PyTypeObject *fd_type, *limit_type, *status_type;
+    Py_ssize_t fd_at[F_COUNT], limit_at[LIMIT_FIELDS], status_at[STATUS_FIELDS]; /* offsets */
 } Envelope;
 
 /* ------------------------------------------------------------------------ the arithmetic */
@@ -170,17 +176,17 @@ static int evaluate(const double *n, const double *x, Limit *lim) {
 
 /* ------------------------------------------------------------------------ the Python face */
 
-/* A new `type` holding values[0..n-1] (new references, all released here, NULL for a failed
- * one), set as its dataclass __init__ sets them, by the field names given. */
-static PyObject *build(PyObject *type, PyObject *fields, PyObject **values, Py_ssize_t n) {
-    PyTypeObject *t = (PyTypeObject *)type;
-    PyObject *out = t->tp_alloc(t, 0);
-    for (Py_ssize_t k = 0; k < n; k++) {
-        if (out != NULL &&
-            (values[k] == NULL ||
-             PyObject_GenericSetAttr(out, PyTuple_GET_ITEM(fields, k), values[k]) < 0))
-            Py_CLEAR(out);
-        Py_XDECREF(values[k]);
+#define SLOT(obj, at) (*(PyObject **)((char *)(obj) + (at)))
+
+/* A new `type` holding values[0..n-1] (new references, taken, NULL for a failed one) in
+ * its slots at[0..n-1]: what its dataclass __init__ would set. */
+static PyObject *build(PyTypeObject *type, const Py_ssize_t *at, PyObject **values, int n) {
+    PyObject *out = type->tp_alloc(type, 0);
+    for (int k = 0; k < n; k++)
+        if (values[k] == NULL) Py_CLEAR(out);
+    for (int k = 0; k < n; k++) {
+        if (out != NULL) SLOT(out, at[k]) = values[k]; /* tp_alloc zeroed the slots */
+        else Py_XDECREF(values[k]);
     }
     return out;
 }
@@ -197,7 +203,7 @@ static PyObject *make_limit(const Envelope *e, int k, const Limit *l, PyObject *
         PyFloat_FromDouble(l->margin),          PyFloat_FromDouble(l->proximity),
         PyBool_FromLong(l->binds),
     };
-    return build(e->limit_type, e->limit_fields, v, LIMIT_FIELDS);
+    return build(e->limit_type, e->limit_at, v, LIMIT_FIELDS);
 }
 
 static PyObject *make_status(const Envelope *e, const Limit *lim, PyObject **read) {
@@ -222,7 +228,7 @@ static PyObject *make_status(const Envelope *e, const Limit *lim, PyObject **rea
         PyFloat_FromDouble(py_max(lim[L_NZ_UP].proximity, lim[L_NZ_LO].proximity)),
         new_ref(lim[top].proximity > 0.0 ? PyTuple_GET_ITEM(e->names, top) : e->none),
     };
-    return build(e->status_type, e->status_fields, v, STATUS_FIELDS);
+    return build(e->status_type, e->status_at, v, STATUS_FIELDS);
 }
 
 static PyObject *Envelope_evaluate(Envelope *e, PyObject *fd) {
@@ -234,11 +240,14 @@ static PyObject *Envelope_evaluate(Envelope *e, PyObject *fd) {
     double x[F_COUNT];
     Limit lim[L_COUNT];
     PyObject *out = NULL;
-    int k = 0;
+    int k = 0, own_slots = Py_IS_TYPE(fd, e->fd_type);
     for (; k < F_COUNT; k++) {
-        read[k] = PyObject_GetAttr(fd, PyTuple_GET_ITEM(e->read, k));
+        PyObject *name = PyTuple_GET_ITEM(e->read, k);
+        read[k] = own_slots ? SLOT(fd, e->fd_at[k]) : PyObject_GetAttr(fd, name);
+        if (own_slots && read[k] == NULL) PyErr_SetObject(PyExc_AttributeError, name);
         if (read[k] == NULL) break;
-        x[k] = PyFloat_AsDouble(read[k]);
+        if (own_slots) Py_INCREF(read[k]);
+        x[k] = PyFloat_CheckExact(read[k]) ? PyFloat_AS_DOUBLE(read[k]) : PyFloat_AsDouble(read[k]);
         if (x[k] == -1.0 && PyErr_Occurred()) break;
     }
     if (k == F_COUNT && evaluate(e->n, x, lim) == 0) out = make_status(e, lim, read);
@@ -254,25 +263,47 @@ static int sized(PyObject *tuple, Py_ssize_t n, const char *what) {
     return -1;
 }
 
+/* The offsets of `type`'s slots `names` (n of them): each a writable object member. */
+static int slots(PyTypeObject *type, PyObject *names, Py_ssize_t *at, Py_ssize_t n) {
+    if (sized(names, n, "field names") < 0) return -1;
+    for (Py_ssize_t k = 0; k < n; k++) {
+        PyObject *name = PyTuple_GET_ITEM(names, k);
+        PyObject *d = PyObject_GetAttr((PyObject *)type, name);
+        if (d == NULL) return -1;
+        int ok = Py_IS_TYPE(d, &PyMemberDescr_Type) &&
+                 ((PyMemberDescrObject *)d)->d_member->type == T_OBJECT_EX &&
+                 !(((PyMemberDescrObject *)d)->d_member->flags & READONLY);
+        if (ok) at[k] = ((PyMemberDescrObject *)d)->d_member->offset;
+        Py_DECREF(d);
+        if (!ok) {
+            PyErr_Format(PyExc_TypeError, "%s.%U is not a slot (need slots=True)", type->tp_name,
+                         name);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 static int Envelope_init(Envelope *e, PyObject *args, PyObject *kwds) {
-    PyObject *numbers;
-    PyObject **keep[] = {&e->names, &e->units, &e->none, &e->read, &e->limit_type,
-                         &e->limit_fields, &e->status_type, &e->status_fields};
+    PyObject *numbers, *limit_fields, *status_fields;
+    PyObject **keep[] = {&e->names, &e->units, &e->none, &e->read};
+    PyTypeObject **types[] = {&e->fd_type, &e->limit_type, &e->status_type};
     (void)kwds;
     if (e->read != NULL) {
         PyErr_SetString(PyExc_RuntimeError, "Envelope is already initialised");
         return -1;
     }
-    PyObject *got[8];
-    if (!PyArg_ParseTuple(args, "O!O!O!UO!O!O!O!O!", &PyTuple_Type, &numbers, &PyTuple_Type,
-                          &got[0], &PyTuple_Type, &got[1], &got[2], &PyTuple_Type, &got[3],
-                          &PyType_Type, &got[4], &PyTuple_Type, &got[5], &PyType_Type, &got[6],
-                          &PyTuple_Type, &got[7]))
+    PyObject *got[4];
+    PyTypeObject *type[3];
+    if (!PyArg_ParseTuple(args, "O!O!O!UO!O!O!O!O!O!", &PyTuple_Type, &numbers, &PyTuple_Type,
+                          &got[0], &PyTuple_Type, &got[1], &got[2], &PyType_Type, &type[0],
+                          &PyTuple_Type, &got[3], &PyType_Type, &type[1], &PyTuple_Type,
+                          &limit_fields, &PyType_Type, &type[2], &PyTuple_Type, &status_fields))
         return -1;
     if (sized(numbers, N_COUNT, "numbers") < 0 || sized(got[0], L_COUNT, "names") < 0 ||
-        sized(got[1], L_COUNT, "units") < 0 || sized(got[3], F_COUNT, "fields to read") < 0 ||
-        sized(got[5], LIMIT_FIELDS, "limit fields") < 0 ||
-        sized(got[7], STATUS_FIELDS, "status fields") < 0)
+        sized(got[1], L_COUNT, "units") < 0 || slots(type[0], got[3], e->fd_at, F_COUNT) < 0 ||
+        slots(type[1], limit_fields, e->limit_at, LIMIT_FIELDS) < 0 ||
+        slots(type[2], status_fields, e->status_at, STATUS_FIELDS) < 0)
         return -1;
     for (int k = 0; k < N_COUNT; k++) {
         e->n[k] = PyFloat_AsDouble(PyTuple_GET_ITEM(numbers, k));
@@ -282,9 +313,13 @@ static int Envelope_init(Envelope *e, PyObject *args, PyObject *kwds) {
             return -1;
         }
     }
-    for (int k = 0; k < 8; k++) {
+    for (int k = 0; k < 4; k++) {
         Py_INCREF(got[k]);
         *keep[k] = got[k];
+    }
+    for (int k = 0; k < 3; k++) {
+        Py_INCREF(type[k]);
+        *types[k] = type[k];
     }
     return 0;
 }
@@ -294,10 +329,9 @@ static void Envelope_dealloc(Envelope *e) {
     Py_XDECREF(e->units);
     Py_XDECREF(e->none);
     Py_XDECREF(e->read);
+    Py_XDECREF(e->fd_type);
     Py_XDECREF(e->limit_type);
-    Py_XDECREF(e->limit_fields);
     Py_XDECREF(e->status_type);
-    Py_XDECREF(e->status_fields);
     Py_TYPE(e)->tp_free((PyObject *)e);
 }
 

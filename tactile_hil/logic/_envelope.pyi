@@ -8,6 +8,7 @@ class Envelope:
         names: tuple[str, ...],
         units: tuple[str, ...],
         none: str,
+        fd_type: type[FlightData],
         read: tuple[str, ...],
         limit_type: type[LimitStatus],
         limit_fields: tuple[str, ...],

@@ -215,6 +215,7 @@ def compile_envelope(aircraft: AircraftConfig) -> Envelope:
         tuple(name for name, _ in LIMITS),
         tuple(unit for _, unit in LIMITS),
         "none",
+        FlightData,
         READ,
         LimitStatus,
         tuple(f.name for f in fields(LimitStatus)),
