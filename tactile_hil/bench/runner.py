@@ -43,6 +43,7 @@ QUICK_ARGS: dict[str, dict[str, Any]] = {
     "record": {"duration_s": 60.0},
     "latency": {"count": 8},
     "system": {"cpu_window_s": 4.0, "latency_samples": 400},
+    "tcu": {"calls_window_s": 4.0},
     "web": {"window_s": 2.5, "pairs": 1},
     "campaign": {"batch_seeds": 1, "paper_seeds": 1},
     "hostile": {"fuzz_n": 5_000, "flood_s": 2.0, "recoveries": 3, "reloads": 3},

@@ -12,6 +12,7 @@ import time
 import tty
 from collections.abc import Callable
 
+from tactile_hil.bench import tcu_calls
 from tactile_hil.fake_tcu.device import TcuDevice
 from tactile_hil.fake_tcu.inprocess import InProcessTcu
 from tactile_hil.model import Cue, TactileFrame, TactorCommand
@@ -112,7 +113,7 @@ def link_frames_per_s(duration_s: float = 2.0) -> dict[str, object]:
     }
 
 
-def bench_figures() -> dict[str, object]:
+def bench_figures(calls_window_s: float = tcu_calls.WINDOW_S) -> dict[str, object]:
     """All TCU-link figures; pty numbers are software overhead, not link limits."""
     figures: dict[str, object] = {}
     figures.update(codec_figures())
@@ -121,13 +122,15 @@ def bench_figures() -> dict[str, object]:
     figures.update(fake_tcu_step_cost())
     figures.update(asyncio.run(_link_with_fake()))
     figures.update(_wire_limits())
+    figures.update(tcu_calls.call_figures(calls_window_s))
     figures["method"] = (
         "codec rates: 5,000 CMD_ALL (and XBee TX16) frames encoded, then decoded, in this "
         "process (perf_counter); link_frames_per_s: CMD_ALL out and TELEM back one at a time "
         "over a pty for 2 s (software only: a pty ignores the baud rate); fake_tcu_step_us: "
         "one 1 ms TcuDevice step with the 16-motor bank, mean over 1,000; link_ack_latency: "
         "TcuLink against the in-process fake at 50 Hz; reconnect: the fake killed and "
-        "restarted 3 times; uart_115200_max_cmd_all_per_s: computed (10 bits a byte)"
+        "restarted 3 times; uart_115200_max_cmd_all_per_s: computed (10 bits a byte); "
+        + " ".join((tcu_calls.__doc__ or "").split())
     )
     return figures
 
