@@ -128,6 +128,16 @@ def test_the_output_needs_no_init_of_its_own() -> None:
         out.side = 0.0
 
 
+def test_the_output_type_must_have_slots() -> None:
+    """The output is built at its slots' offsets: a type without such slots is refused."""
+    flc = CompiledFlc(load_flc())
+    names = (("gamma_deg",) * 6, tuple(FlcStats.__dataclass_fields__))
+    with pytest.raises(TypeError, match=r"complex\.real is not a slot"):
+        _core.Flc(*names, complex, ("real",) * 4, flc._safe, flc._tables())  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="need 4 field names, got 3"):
+        _core.Flc(*names, FlcOutput, ("vertical", "side", "fallback"), flc._safe, flc._tables())
+
+
 def test_counts_go_to_the_stats_it_is_given() -> None:
     """The pipeline hands a reloaded FLC the old counters (take_memory): nothing is cached."""
     flc = CompiledFlc(load_flc())

@@ -13,13 +13,11 @@
  * their dataclass __init__ sets them, without running that Python (constructing those nine
  * is most of the Python stage's ~80 us of thread CPU after an idle wait). The fields are
  * slots (the dataclasses have slots=True), so they are written, and a FlightData's read, at
- * the offsets of their member descriptors, found by name when the Envelope is built: after an
- * idle wait each trip through the generic attribute machinery costs ~0.15 us of cold code,
- * and a call would make 69 of them.
+ * the offsets of their member descriptors, found by name when the Envelope is built
+ * (tactile_hil/_slots.h): a call would otherwise make 69 trips through the generic attribute
+ * machinery.
  */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
-#include <structmember.h>
+#include "_slots.h"
 #include <errno.h>
 #include <math.h>
 
@@ -176,21 +174,6 @@ static int evaluate(const double *n, const double *x, Limit *lim) {
 
 /* ------------------------------------------------------------------------ the Python face */
 
-#define SLOT(obj, at) (*(PyObject **)((char *)(obj) + (at)))
-
-/* A new `type` holding values[0..n-1] (new references, taken, NULL for a failed one) in
- * its slots at[0..n-1]: what its dataclass __init__ would set. */
-static PyObject *build(PyTypeObject *type, const Py_ssize_t *at, PyObject **values, int n) {
-    PyObject *out = type->tp_alloc(type, 0);
-    for (int k = 0; k < n; k++)
-        if (values[k] == NULL) Py_CLEAR(out);
-    for (int k = 0; k < n; k++) {
-        if (out != NULL) SLOT(out, at[k]) = values[k]; /* tp_alloc zeroed the slots */
-        else Py_XDECREF(values[k]);
-    }
-    return out;
-}
-
 static PyObject *new_ref(PyObject *o) {
     Py_INCREF(o);
     return o;
@@ -203,7 +186,7 @@ static PyObject *make_limit(const Envelope *e, int k, const Limit *l, PyObject *
         PyFloat_FromDouble(l->margin),          PyFloat_FromDouble(l->proximity),
         PyBool_FromLong(l->binds),
     };
-    return build(e->limit_type, e->limit_at, v, LIMIT_FIELDS);
+    return slots_build(e->limit_type, e->limit_at, v, LIMIT_FIELDS);
 }
 
 static PyObject *make_status(const Envelope *e, const Limit *lim, PyObject **read) {
@@ -228,7 +211,7 @@ static PyObject *make_status(const Envelope *e, const Limit *lim, PyObject **rea
         PyFloat_FromDouble(py_max(lim[L_NZ_UP].proximity, lim[L_NZ_LO].proximity)),
         new_ref(lim[top].proximity > 0.0 ? PyTuple_GET_ITEM(e->names, top) : e->none),
     };
-    return build(e->status_type, e->status_at, v, STATUS_FIELDS);
+    return slots_build(e->status_type, e->status_at, v, STATUS_FIELDS);
 }
 
 static PyObject *Envelope_evaluate(Envelope *e, PyObject *fd) {
@@ -243,10 +226,8 @@ static PyObject *Envelope_evaluate(Envelope *e, PyObject *fd) {
     int k = 0, own_slots = Py_IS_TYPE(fd, e->fd_type);
     for (; k < F_COUNT; k++) {
         PyObject *name = PyTuple_GET_ITEM(e->read, k);
-        read[k] = own_slots ? SLOT(fd, e->fd_at[k]) : PyObject_GetAttr(fd, name);
-        if (own_slots && read[k] == NULL) PyErr_SetObject(PyExc_AttributeError, name);
+        read[k] = own_slots ? slots_read(fd, e->fd_at[k], name) : PyObject_GetAttr(fd, name);
         if (read[k] == NULL) break;
-        if (own_slots) Py_INCREF(read[k]);
         x[k] = PyFloat_CheckExact(read[k]) ? PyFloat_AS_DOUBLE(read[k]) : PyFloat_AsDouble(read[k]);
         if (x[k] == -1.0 && PyErr_Occurred()) break;
     }
@@ -261,27 +242,6 @@ static int sized(PyObject *tuple, Py_ssize_t n, const char *what) {
     if (PyTuple_GET_SIZE(tuple) == n) return 0;
     PyErr_Format(PyExc_ValueError, "need %zd %s, got %zd", n, what, PyTuple_GET_SIZE(tuple));
     return -1;
-}
-
-/* The offsets of `type`'s slots `names` (n of them): each a writable object member. */
-static int slots(PyTypeObject *type, PyObject *names, Py_ssize_t *at, Py_ssize_t n) {
-    if (sized(names, n, "field names") < 0) return -1;
-    for (Py_ssize_t k = 0; k < n; k++) {
-        PyObject *name = PyTuple_GET_ITEM(names, k);
-        PyObject *d = PyObject_GetAttr((PyObject *)type, name);
-        if (d == NULL) return -1;
-        int ok = Py_IS_TYPE(d, &PyMemberDescr_Type) &&
-                 ((PyMemberDescrObject *)d)->d_member->type == T_OBJECT_EX &&
-                 !(((PyMemberDescrObject *)d)->d_member->flags & READONLY);
-        if (ok) at[k] = ((PyMemberDescrObject *)d)->d_member->offset;
-        Py_DECREF(d);
-        if (!ok) {
-            PyErr_Format(PyExc_TypeError, "%s.%U is not a slot (need slots=True)", type->tp_name,
-                         name);
-            return -1;
-        }
-    }
-    return 0;
 }
 
 static int Envelope_init(Envelope *e, PyObject *args, PyObject *kwds) {
@@ -301,9 +261,10 @@ static int Envelope_init(Envelope *e, PyObject *args, PyObject *kwds) {
                           &limit_fields, &PyType_Type, &type[2], &PyTuple_Type, &status_fields))
         return -1;
     if (sized(numbers, N_COUNT, "numbers") < 0 || sized(got[0], L_COUNT, "names") < 0 ||
-        sized(got[1], L_COUNT, "units") < 0 || slots(type[0], got[3], e->fd_at, F_COUNT) < 0 ||
-        slots(type[1], limit_fields, e->limit_at, LIMIT_FIELDS) < 0 ||
-        slots(type[2], status_fields, e->status_at, STATUS_FIELDS) < 0)
+        sized(got[1], L_COUNT, "units") < 0 ||
+        slots_offsets(type[0], got[3], e->fd_at, F_COUNT) < 0 ||
+        slots_offsets(type[1], limit_fields, e->limit_at, LIMIT_FIELDS) < 0 ||
+        slots_offsets(type[2], status_fields, e->status_at, STATUS_FIELDS) < 0)
         return -1;
     for (int k = 0; k < N_COUNT; k++) {
         e->n[k] = PyFloat_AsDouble(PyTuple_GET_ITEM(numbers, k));

@@ -8,12 +8,12 @@
  * the result is the Python's bit for bit (tests/test_flc_core.py).
  *
  * evaluate(inputs, stats) reads the inputs' attributes, increments the stats' counters by
- * the names it was given, and returns a new output (a frozen dataclass, its fields set as its
- * __init__ sets them, without running that Python: ~10 us of a call after an idle wait), or
- * the given safe one for a non-finite input. It never raises for a float input.
+ * the names it was given, and returns a new output (a frozen dataclass, its fields set at
+ * their slots' offsets as its __init__ sets them, without running that Python: ~10 us of a
+ * call after an idle wait; tactile_hil/_slots.h), or the given safe one for a non-finite
+ * input. It never raises for a float input.
  */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
+#include "_slots.h"
 #include <math.h>
 #include <string.h>
 
@@ -45,7 +45,7 @@ typedef struct {
     PyObject *names;        /* tuple: the inputs' attribute names, in input order */
     PyObject *counter[C_COUNT];
     PyObject *output_type;  /* a dataclass of n_out floats and the fallback flag */
-    PyObject *fields;       /* tuple: its field names */
+    Py_ssize_t field_at[MAX_OUTPUTS + 1]; /* the offsets of its fields (the flag last) */
     PyObject *safe;         /* returned as it is for a non-finite input */
     double *mu, *cut;       /* scratch: per literal, per slot */
     int *nonzero, *active, *n_active; /* n_nonzero_max; per output: up to n_slot slots */
@@ -181,22 +181,12 @@ static int read_inputs(const Flc *c, PyObject *inputs, double *xs) {
     return 0;
 }
 
-/* A new output_type holding values[0..n_out-1] and fell_back, set as its dataclass __init__
- * sets them (object.__setattr__, by the field names given), without running that Python. */
+/* A new output_type holding values[0..n_out-1] and fell_back (tactile_hil/_slots.h). */
 static PyObject *make_output(const Flc *c, const double *values, int fell_back) {
-    PyTypeObject *type = (PyTypeObject *)c->output_type;
-    PyObject *out = type->tp_alloc(type, 0);
-    if (out == NULL) return NULL;
-    for (Py_ssize_t k = 0; k <= c->n_out; k++) {
-        PyObject *v = k < c->n_out ? PyFloat_FromDouble(values[k]) : PyBool_FromLong(fell_back);
-        int rc = v == NULL ? -1 : PyObject_GenericSetAttr(out, PyTuple_GET_ITEM(c->fields, k), v);
-        Py_XDECREF(v);
-        if (rc < 0) {
-            Py_DECREF(out);
-            return NULL;
-        }
-    }
-    return out;
+    PyObject *v[MAX_OUTPUTS + 1];
+    for (Py_ssize_t k = 0; k < c->n_out; k++) v[k] = PyFloat_FromDouble(values[k]);
+    v[c->n_out] = PyBool_FromLong(fell_back);
+    return slots_build((PyTypeObject *)c->output_type, c->field_at, v, c->n_out + 1);
 }
 
 static PyObject *Flc_evaluate(Flc *c, PyObject *const *args, Py_ssize_t nargs) {
@@ -284,7 +274,7 @@ static int check_tables(Flc *c) {
     c->n_out = c->len[T_FALLBACK];
     Py_ssize_t n_and = c->len[T_GUARD_SLOT], n_sub = c->len[T_SUB_SIGN];
     if (c->len[T_HI] != n_in || PyTuple_GET_SIZE(c->names) != n_in || n_in > MAX_INPUTS ||
-        c->n_out < 1 || c->n_out > MAX_OUTPUTS || PyTuple_GET_SIZE(c->fields) != c->n_out + 1 ||
+        c->n_out < 1 || c->n_out > MAX_OUTPUTS ||
         c->len[T_LINE_SLOPE] != c->len[T_LINE_LIT] ||
         c->len[T_LINE_ICPT] != c->len[T_LINE_LIT] || c->len[T_PIECES] % PIECE != 0) {
         PyErr_SetString(PyExc_ValueError, "the tables' sizes disagree");
@@ -336,13 +326,14 @@ static int Flc_init(Flc *c, PyObject *args, PyObject *kwds) {
     }
     /* Held from here on (Flc_dealloc releases them, also after a failed init). */
     c->output_type = Py_NewRef(output_type);
-    c->fields = Py_NewRef(fields);
     c->safe = Py_NewRef(safe);
     for (int k = 0; k < C_COUNT; k++) c->counter[k] = Py_NewRef(PyTuple_GET_ITEM(counters, k));
     for (int k = 0; k < T_COUNT; k++)
         if (take_table(c, k, PyTuple_GET_ITEM(tables, k)) < 0) return -1;
     c->names = Py_NewRef(names);
-    if (check_tables(c) < 0) return -1;
+    if (check_tables(c) < 0 ||
+        slots_offsets((PyTypeObject *)output_type, fields, c->field_at, c->n_out + 1) < 0)
+        return -1;
     size_t nd = (size_t)(c->n_lit + c->n_slot);
     size_t ni = (size_t)(c->n_nonzero_max + c->n_out * c->n_slot + c->n_out);
     c->mu = PyMem_Malloc(nd * sizeof(double) + 1);
@@ -363,7 +354,6 @@ static void Flc_dealloc(Flc *c) {
     for (int k = 0; k < C_COUNT; k++) Py_XDECREF(c->counter[k]);
     Py_XDECREF(c->names);
     Py_XDECREF(c->output_type);
-    Py_XDECREF(c->fields);
     Py_XDECREF(c->safe);
     PyMem_Free(c->mu);
     PyMem_Free(c->nonzero);
