@@ -8,9 +8,10 @@
   (SIOCGSTAMP), so the wake-up of the event loop counts, and so does the tick cap's
   hold-back when a datagram came early.
 - ``xplane_floor_*_us``: the physical floor of this machine, measured the same way in the
-  same run over the same stream (the same subscriptions to the same fake X-Plane): a bare
-  asyncio datagram receiver (a reader callback on the socket) that only writes a fixed
-  CMD_ALL frame to a pty. ``xplane_to_frame_p99_ratio`` = p99 over the floor's p99.
+  same run over the same stream (the same subscriptions to the same fake X-Plane) and in the
+  same company (a fake TCU process beside it, as beside the daemon): a bare asyncio datagram
+  receiver (a reader callback on the socket) that only writes a fixed CMD_ALL frame to the
+  fake TCU's pty. ``xplane_to_frame_p99_ratio`` = p99 over the floor's p99.
 - ``daemon_cpu_pct`` / ``daemon_rss_mb``: the real daemon process (``tactile-hil run
   --source xplane``, fake TCU on a pty) against the fake X-Plane at 100 Hz; CPU from
   /proc/PID/stat (user + system ticks) over a steady window after start-up, RSS as VmRSS at
@@ -36,6 +37,7 @@ import sys
 import tempfile
 import threading
 import time
+import tty
 from pathlib import Path
 from typing import Any
 
@@ -59,21 +61,27 @@ def kernel_rx_age_s(sock: socket.socket) -> float:
 
 
 class PtySink:
-    """A pty whose slave end takes frames and whose master end a thread drains (as a TCU
-    would read them), so writes never block."""
+    """Where the bare receiver writes its frames, never blocking: a pty whose other end a
+    thread drains (as a TCU would read them), or, with ``path``, the fake TCU's pty, whose
+    telemetry a thread drains (as the daemon's link would read it)."""
 
-    def __init__(self) -> None:
-        self._master, self.fd = os.openpty()
+    def __init__(self, path: str | None = None) -> None:
+        if path is None:
+            self._other, self.fd = os.openpty()
+        else:
+            self.fd = os.open(path, os.O_RDWR | os.O_NOCTTY)
+            tty.setraw(self.fd)
+            self._other = os.dup(self.fd)
         threading.Thread(target=self._drain, daemon=True).start()
 
     def _drain(self) -> None:
         with contextlib.suppress(OSError):
-            while os.read(self._master, 4096):
+            while os.read(self._other, 4096):
                 pass
 
     def close(self) -> None:
         os.close(self.fd)
-        os.close(self._master)
+        os.close(self._other)
 
 
 def _subscriptions(port: int, rate_hz: int = RATE_HZ) -> list[bytes]:
@@ -86,15 +94,17 @@ def _subscriptions(port: int, rate_hz: int = RATE_HZ) -> list[bytes]:
     return [encode_rref_request(rate_hz, i, ref) for i, ref, _ in source._subscriptions()]
 
 
-async def floor_receiver(port: int, n: int | None, duration_s: float | None) -> list[float]:
-    """The bare receiver: subscribe, then per datagram only write a fixed frame to a pty.
-    Returns the kernel-stamp-to-written latencies of ``n`` datagrams (or for
-    ``duration_s``)."""
+async def floor_receiver(
+    port: int, n: int | None, duration_s: float | None, pty_path: str | None = None
+) -> list[float]:
+    """The bare receiver: subscribe, then per datagram only write a fixed frame to a pty
+    (``pty_path``, or one of its own). Returns the kernel-stamp-to-written latencies of
+    ``n`` datagrams (or for ``duration_s``)."""
     from tactile_hil.model import TactileFrame
 
     loop = asyncio.get_running_loop()
     frame = encode_command(TactileFrame.all_off(0.0), 0)
-    sink = PtySink()
+    sink = PtySink(pty_path)
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     sock.setblocking(False)
     sock.bind(("127.0.0.1", 0))
@@ -176,6 +186,19 @@ async def _latencies(port: int, n: int) -> list[float]:
     return out[RATE_HZ:]  # the first second: subscription set-up and warm-up
 
 
+def _floor_beside_a_tcu(port: int, n: int) -> list[float]:
+    """The bare receiver's latencies in the daemon's company: a fake TCU process runs beside
+    it and takes its frames, as one does beside the daemon in ``_latencies`` (its 1 ms grid
+    wakes ~900 times a second on the same two cores, idle or not)."""
+    from tactile_hil.tcu.children import fake_tcu_pty, spawn_fake_tcu
+
+    tcu = spawn_fake_tcu()
+    try:
+        return asyncio.run(floor_receiver(port, n, None, fake_tcu_pty(tcu)))
+    finally:
+        stop_child(tcu)
+
+
 def _cpu_ticks(pid: int) -> int:
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
     return int(fields[11]) + int(fields[12])  # utime + stime (fields 14, 15 of stat)
@@ -243,7 +266,7 @@ def bench_figures(
     fake, port = _start_fake_xplane(RATE_HZ)
     try:
         lat_us = np.array(asyncio.run(_latencies(port, latency_samples))) * 1e6
-        floor_us = np.array(asyncio.run(floor_receiver(port, latency_samples, None))) * 1e6
+        floor_us = np.array(_floor_beside_a_tcu(port, latency_samples)) * 1e6
         load = _daemon_load(port, cpu_window_s)
     finally:
         stop_child(fake, 20.0, signal.SIGINT)
