@@ -11,6 +11,11 @@ for callers that want an object.
 - n_x: the specific force along the flight path in g, so that eq 11 holds:
   dV/dt = g n_x - g sin(gamma). From body load factors rotated into the wind axes when
   alpha and beta are fresh, else n_x = (a . v / |v|) / g + sin(gamma).
+
+Compiled: the C extension ``_flightdata`` computes :func:`flight_data` bit for bit
+(tests/test_flightdata_core.py) from the names, bounds and constants here and in model.py;
+:class:`FlightDataTracker` runs that one, since a tick comes after an idle wait with cold
+caches. :func:`flight_data` stays the definition.
 """
 
 from __future__ import annotations
@@ -18,8 +23,16 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from tactile_hil.model import AircraftState, FlightData
+from tactile_hil.model import PLAUSIBLE, AircraftState, FlightData
 from tactile_hil.units import G_MPS2
+
+try:
+    from tactile_hil.logic._flightdata import Core
+except ImportError as exc:  # a checkout whose extension was never built, or is stale
+    raise ImportError(
+        "tactile_hil.logic._flightdata is not built: run `make .venv/.installed` "
+        "(or `pip install -e .`) to compile tactile_hil/logic/_flightdata.c"
+    ) from exc
 
 MIN_GROUND_SPEED_MPS = 1.0  # below this the track (and so chi_dot) is undefined: 0 is shown
 TURN_RATE_TAU_S = 0.25  # low-pass of the differenced turn rate: X-Plane's 20-50 Hz jitter
@@ -94,10 +107,11 @@ def _nx(
     body_stale = [n for n in _NX_BODY if n in old]
     if not body_stale:
         return nx_path_from_body(*[values[n] for n in _NX_BODY]), []
-    v = [values[n] for n in _V_NED]
-    speed_mps = math.hypot(*v)
+    vn, ve, vd = [values[n] for n in _V_NED]
+    speed_mps = math.hypot(vn, ve, vd)
     if acc_ok and speed_mps >= MIN_GROUND_SPEED_MPS:
-        along = sum([vi * values[n] for vi, n in zip(v, _A_NED, strict=True)])
+        an, ae, ad = [values[n] for n in _A_NED]
+        along = vn * an + ve * ae + vd * ad
         return along / speed_mps / G_MPS2 + math.sin(gamma_rad), []
     return math.nan, body_stale
 
@@ -164,6 +178,29 @@ def flight_data(
     return fd, TrackerMemory(t_s=t_s, track_deg=track_deg, turn_rate_dps=turn_rate_dps)
 
 
+# What the compiled flight_data is given, in the order of _flightdata.c's enums: the fields
+# read (R_, then the state's other slots S_), the FlightData (F_) and memory (M_) fields.
+_STATE_SLOTS = (*_READ, "t_s", "stamp_s", "bad")
+_FD_FIELDS = (
+    "t_s", "gamma_deg", "turn_rate_dps", "track_deg", "nx_g", "ground_speed_mps", "nz_g",
+    "ias_kt", "tas_kt", "pitch_deg", "bank_deg", "height_agl_m", "lat_deg", "lon_deg",
+    "alt_msl_m", "valid", "stale_fields",
+)  # fmt: skip
+_MEMORY_FIELDS = ("t_s", "track_deg", "turn_rate_dps")
+COMPILED = Core(
+    (MIN_GROUND_SPEED_MPS, TURN_RATE_TAU_S, G_MPS2, math.degrees(1.0), math.radians(1.0)),
+    tuple(bound for name in _READ for bound in PLAUSIBLE[name]),
+    AircraftState,
+    _STATE_SLOTS,
+    FlightData,
+    _FD_FIELDS,
+    TrackerMemory,
+    _MEMORY_FIELDS,
+    math.nan,
+    math.hypot,
+)
+
+
 class FlightDataTracker:
     """Holds the memory of :func:`flight_data` between samples (still pure: time passed in)."""
 
@@ -172,5 +209,5 @@ class FlightDataTracker:
         self.memory = TrackerMemory()
 
     def update(self, state: AircraftState, now_s: float) -> FlightData:
-        fd, self.memory = flight_data(state, now_s, self.ttl_s, self.memory)
+        fd, self.memory = COMPILED.flight_data(state, now_s, self.ttl_s, self.memory)
         return fd
