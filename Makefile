@@ -8,7 +8,8 @@ STAMP := $(VENV)/.installed
 
 # The C extension is built by the install: a changed source installs (compiles) again.
 $(STAMP): pyproject.toml setup.py tactile_hil/tactor/_core.c tactile_hil/logic/flc/_core.c \
-		tactile_hil/logic/_envelope.c tactile_hil/logic/_flightdata.c tactile_hil/_slots.h
+		tactile_hil/logic/_envelope.c tactile_hil/logic/_flightdata.c tactile_hil/sim/xplane/_assemble.c \
+		tactile_hil/_slots.h
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e '.[test]'

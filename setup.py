@@ -3,9 +3,9 @@
 ``pip install -e .`` (``make .venv/.installed``) builds them in place, next to their sources.
 -ffp-contract=off: no fused multiply-add, so that the compiled arithmetic rounds as Python
 does (tactile_hil/tactor/_core.c, tactile_hil/logic/flc/_core.c,
-tactile_hil/logic/_envelope.c, tactile_hil/logic/_flightdata.c). tactile_hil/ is on the
-include path for the header they share, tactile_hil/_slots.h (slotted dataclasses built
-and read at their slots' offsets).
+tactile_hil/logic/_envelope.c, tactile_hil/logic/_flightdata.c,
+tactile_hil/sim/xplane/_assemble.c). tactile_hil/ is on the include path for the header they
+share, tactile_hil/_slots.h (slotted dataclasses built and read at their slots' offsets).
 """
 
 from setuptools import Extension, setup
@@ -28,5 +28,6 @@ setup(
         core("tactile_hil.logic.flc._core"),
         core("tactile_hil.logic._envelope"),
         core("tactile_hil.logic._flightdata"),
+        core("tactile_hil.sim.xplane._assemble"),
     ]
 )

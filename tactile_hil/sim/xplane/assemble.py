@@ -6,51 +6,72 @@ its own receive time; AircraftState.quality then tells a fresh field from an old
 A field never received is NaN and has no stamp (quality BAD). A value that is not
 plausible (model.PLAUSIBLE: NaN, infinite, or beyond what an aircraft reports) is stored as
 NaN and the field marked BAD until a plausible value arrives; each one is counted.
+
+:class:`StateAssembler` reads the version map; the values, stamps and BAD flags live in
+its core, of which there are two (docs/xplane.md, "The compiled assembler"):
+
+* the compiled one (``_assemble.c``, what runs): C arrays indexed by field, the RREF
+  index -> (field, scale) map and the PLAUSIBLE bounds handed over once, and ``state``
+  building the AircraftState at its slots' offsets. After an idle wait the Python storage
+  cost tens of µs of cold code a datagram.
+* :class:`ReferenceCore`, the same in Python: readable, and what the compiled one is
+  compared against after any sequence of packets (tests/test_xplane_assemble_core.py).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Callable, Sequence
+from typing import Protocol
 
 from tactile_hil.model import PLAUSIBLE, AircraftState
 from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, DrefValue, RrefReply
-from tactile_hil.sim.xplane.versions import VersionMap, conversions
+from tactile_hil.sim.xplane.versions import STATE_FIELDS, VersionMap, conversions
+
+try:
+    from tactile_hil.sim.xplane import _assemble
+except ImportError as exc:  # a checkout whose extension was never built, or is stale
+    raise ImportError(
+        "tactile_hil.sim.xplane._assemble is not built: run `make .venv/.installed` "
+        "(or `pip install -e .`) to compile tactile_hil/sim/xplane/_assemble.c"
+    ) from exc
+
+FIELD = {name: i for i, name in enumerate(STATE_FIELDS)}  # a core's fields are these indices
+Pairs = Sequence[tuple[int, float]]
+Subscriptions = tuple[tuple[int, float], ...]  # per RREF index from the first: (field, scale)
 
 
-class StateAssembler:
-    """Latest value and receive time of every AircraftState field the map names.
+class AssemblerCore(Protocol):
+    """The storage of a StateAssembler."""
 
-    RREF sender indices are ``first_index`` + the field's position in the map, so the
-    caller can keep other indices (the version dataref, pilot controls) apart.
-    """
+    @property
+    def rejected(self) -> int:
+        """Values not plausible so far, stored as NaN with the field BAD."""
 
-    def __init__(self, vmap: VersionMap, first_index: int = 0) -> None:
-        convs = conversions(vmap)
-        self.first_index = first_index
-        self._rref = {first_index + i: (c.state_field, c.rref_scale) for i, c in enumerate(convs)}
-        self._data: dict[int, list[tuple[int, str, float]]] = {}
-        for c in convs:
-            if c.data_group is not None and c.data_slot is not None:
-                self._data.setdefault(c.data_group, []).append(
-                    (c.data_slot, c.state_field, c.data_scale)
-                )
-        # DREF+ ("Dataref Read/Write" output) names a dataref element: "name[0]".
-        self._by_name = {f"{c.dataref}[0]": (c.state_field, c.rref_scale) for c in convs}
-        self.subscriptions = tuple((first_index + i, c.dataref) for i, c in enumerate(convs))
-        self.data_groups = tuple(sorted(self._data))
+    def rref(self, pairs: Pairs, now_s: float) -> int:
+        """Take the (RREF index, raw) pairs of the subscribed indices; how many."""
+
+    def take(self, pairs: Pairs, now_s: float) -> int:
+        """Take the (field, value) pairs received at ``now_s``; how many."""
+
+    def state(self, now_s: float) -> AircraftState:
+        """The current picture; ``t_s`` is ``now_s`` (X-Plane gives no sim time here)."""
+
+
+class ReferenceCore:
+    """The storage in Python dicts keyed by field name."""
+
+    def __init__(self, first_index: int, subscriptions: Subscriptions) -> None:
+        self._rref = {first_index + i: sub for i, sub in enumerate(subscriptions)}
         self._values: dict[str, float] = {}
         self._stamps: dict[str, float] = {}
         self._bad: set[str] = set()
-        self.rejected = 0  # values not plausible, stored as NaN with the field BAD
+        self.rejected = 0
 
-    def _take(self, fields: Iterable[tuple[str, float]], now_s: float) -> int:
-        """Store each (field, value) received at ``now_s``; how many there were."""
-        # hot path: every field of every datagram, so one call for all, not one each.
+    def take(self, pairs: Pairs, now_s: float) -> int:
         values, stamps, bad = self._values, self._stamps, self._bad
-        taken = 0
-        for name, value in fields:
-            taken += 1
+        for field, value in pairs:
+            name = STATE_FIELDS[field]
             stamps[name] = now_s
             lo, hi = PLAUSIBLE[name]
             if lo <= value <= hi:  # model.plausible, inline
@@ -60,44 +81,15 @@ class StateAssembler:
                 values[name] = math.nan
                 bad.add(name)
                 self.rejected += 1
-        return taken
+        return len(pairs)
 
-    def owns(self, index: int) -> bool:
-        """True if RREF sender ``index`` is one of this assembler's subscriptions."""
-        return index in self._rref
-
-    def apply_rref(self, reply: RrefReply, now_s: float) -> int:
-        """Take the pairs whose index this assembler owns; returns how many it took."""
+    def rref(self, pairs: Pairs, now_s: float) -> int:
         rref = self._rref
-        owned = [(rref[index], raw) for index, raw in reply.values if index in rref]
-        return self._take([(name, raw * scale) for (name, scale), raw in owned], now_s)
-
-    def apply_dref(self, pkt: DrefValue, now_s: float) -> bool:
-        """Take a DREF+ output row if it names a dataref of the map (same units as RREF)."""
-        target = self._by_name.get(pkt.dataref)
-        if target is None:
-            return False
-        name, scale = target
-        self._take([(name, pkt.value * scale)], now_s)
-        return True
-
-    def apply_data(self, pkt: DataPacket, now_s: float) -> int:
-        """Take the slots of the rows the map reads; returns how many fields changed.
-
-        A -999 slot means X-Plane did not send it: the field keeps its older stamp.
-        """
-        sent = [
-            (name, row.values[slot] * scale)
-            for row in pkt.rows
-            for slot, name, scale in self._data.get(row.index, ())
-            if row.values[slot] != NOT_SENT
-        ]
-        return self._take(sent, now_s)
+        owned = [(rref[index], raw) for index, raw in pairs if index in rref]
+        return self.take([(field, raw * scale) for (field, scale), raw in owned], now_s)
 
     def state(self, now_s: float) -> AircraftState:
-        """The current picture; ``t_s`` is ``now_s`` (X-Plane gives no sim time here)."""
-        v = self._values
-        nan = math.nan
+        v, nan = self._values, math.nan
         return AircraftState(
             t_s=now_s,
             lat_deg=v.get("lat_deg", nan),
@@ -117,6 +109,87 @@ class StateAssembler:
             nx_g=v.get("nx_g", nan),
             ny_g=v.get("ny_g", nan),
             nz_g=v.get("nz_g", nan),
+            a_north_mps2=v.get("a_north_mps2", nan),
+            a_east_mps2=v.get("a_east_mps2", nan),
+            a_down_mps2=v.get("a_down_mps2", nan),
             stamp_s=dict(self._stamps),
             bad=frozenset(self._bad),
         )
+
+
+def compiled_core(first_index: int, subscriptions: Subscriptions) -> AssemblerCore:
+    """The compiled storage: every AircraftState value field with its PLAUSIBLE bounds."""
+    bounds = tuple(PLAUSIBLE[name] for name in STATE_FIELDS)
+    state_fields = ("t_s", *STATE_FIELDS, "stamp_s", "bad")  # the order _assemble.c fills
+    return _assemble.Assembler(
+        STATE_FIELDS, bounds, first_index, subscriptions, AircraftState, state_fields
+    )
+
+
+class StateAssembler:
+    """Latest value and receive time of every AircraftState field the map names.
+
+    RREF sender indices are ``first_index`` + the field's position in the map, so the
+    caller can keep other indices (the version dataref, pilot controls) apart. ``core``
+    makes the storage (:func:`compiled_core` or :class:`ReferenceCore`).
+    """
+
+    def __init__(
+        self,
+        vmap: VersionMap,
+        first_index: int = 0,
+        core: Callable[[int, Subscriptions], AssemblerCore] = compiled_core,
+    ) -> None:
+        convs = conversions(vmap)
+        self.first_index = first_index
+        self._owned = range(first_index, first_index + len(convs))
+        self._data: dict[int, list[tuple[int, int, float]]] = {}
+        for c in convs:
+            if c.data_group is not None and c.data_slot is not None:
+                self._data.setdefault(c.data_group, []).append(
+                    (c.data_slot, FIELD[c.state_field], c.data_scale)
+                )
+        # DREF+ ("Dataref Read/Write" output) names a dataref element: "name[0]".
+        self._by_name = {f"{c.dataref}[0]": (FIELD[c.state_field], c.rref_scale) for c in convs}
+        self.subscriptions = tuple((first_index + i, c.dataref) for i, c in enumerate(convs))
+        self.data_groups = tuple(sorted(self._data))
+        self._core = core(first_index, tuple((FIELD[c.state_field], c.rref_scale) for c in convs))
+
+    @property
+    def rejected(self) -> int:
+        """Values not plausible, stored as NaN with the field BAD."""
+        return self._core.rejected
+
+    def owns(self, index: int) -> bool:
+        """True if RREF sender ``index`` is one of this assembler's subscriptions."""
+        return index in self._owned
+
+    def apply_rref(self, reply: RrefReply, now_s: float) -> int:
+        """Take the pairs whose index this assembler owns; returns how many it took."""
+        return self._core.rref(reply.values, now_s)
+
+    def apply_dref(self, pkt: DrefValue, now_s: float) -> bool:
+        """Take a DREF+ output row if it names a dataref of the map (same units as RREF)."""
+        target = self._by_name.get(pkt.dataref)
+        if target is None:
+            return False
+        field, scale = target
+        self._core.take([(field, pkt.value * scale)], now_s)
+        return True
+
+    def apply_data(self, pkt: DataPacket, now_s: float) -> int:
+        """Take the slots of the rows the map reads; returns how many fields changed.
+
+        A -999 slot means X-Plane did not send it: the field keeps its older stamp.
+        """
+        sent = [
+            (field, row.values[slot] * scale)
+            for row in pkt.rows
+            for slot, field, scale in self._data.get(row.index, ())
+            if row.values[slot] != NOT_SENT
+        ]
+        return self._core.take(sent, now_s)
+
+    def state(self, now_s: float) -> AircraftState:
+        """The current picture; ``t_s`` is ``now_s`` (X-Plane gives no sim time here)."""
+        return self._core.state(now_s)
