@@ -143,6 +143,15 @@ def test_recorded_packets_assemble_the_same() -> None:
     assert seen == 24 and compiled.state(0.0).stamp_s
 
 
+def test_a_reply_longer_than_the_stack_buffer() -> None:
+    """_assemble.c reads up to 256 pairs on the stack and allocates for more."""
+    compiled, reference = pair("xp12", 1)
+    pairs = tuple((i % 25, 0.5 * i - 60.0) for i in range(600))
+    assert apply(compiled, RrefReply(pairs), 3.0) == apply(reference, RrefReply(pairs), 3.0)
+    assert fingerprint(compiled.state(3.0)) == fingerprint(reference.state(3.0))
+    assert compiled.rejected == reference.rejected > 0
+
+
 def test_a_state_is_fully_built_and_holds_what_was_taken() -> None:
     compiled, _ = pair("xp12", 1)
     now = 12.5
