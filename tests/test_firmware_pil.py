@@ -184,6 +184,9 @@ async def test_watchdog_in_device_time(qemu: tuple[object, str]) -> None:
         daemon.frame = None  # the daemon's loop stalls: the link stops sending (it never
         # heartbeats on its own while armed without a fresh frame)
         await wait_until(lambda: link.latest_telemetry.watchdog_tripped)  # type: ignore[union-attr]
+        # A few latched TELEMs before frames flow again (the speeds' fall below needs two):
+        # on a loaded host the re-arm could otherwise come within one telemetry period.
+        await wait_until(lambda: sum(m.state & p.STATE_TRIPPED > 0 for m in tap.telems) >= 3)
         n_trip = len(tap.telems)
         daemon.frame = STEP
         await wait_until(lambda: armed(link))  # re-armed with the new token
