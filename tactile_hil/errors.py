@@ -5,6 +5,9 @@ Hot paths (packet decoding, frame parsing) never raise these: they drop and coun
 
 from __future__ import annotations
 
+import contextlib
+from collections.abc import Iterator
+
 
 class TactileHilError(Exception):
     """Root of every error this project raises on purpose."""
@@ -34,3 +37,17 @@ class LinkLost(TactileHilError):
 
 class ProtocolError(TactileHilError):
     """A peer speaks the protocol wrongly in a way that counting cannot absorb."""
+
+
+@contextlib.contextmanager
+def compiled(module: str) -> Iterator[None]:
+    """Around the import of the compiled core ``module`` (a dotted name): a checkout whose
+    extension was never built, or is stale, gets an ImportError that says how to build it."""
+    try:
+        yield
+    except ImportError as exc:
+        source = module.replace(".", "/") + ".c"
+        raise ImportError(
+            f"{module} is not built: run `make .venv/.installed` (or `pip install -e .`) "
+            f"to compile {source}"
+        ) from exc

@@ -151,3 +151,11 @@ def test_the_c_source_compiles_without_a_warning() -> None:
         [cc, *flags, f"-I{include}", str(SOURCE)], capture_output=True, text=True, check=False
     )
     assert result.returncode == 0, result.stderr
+
+
+def test_an_unbuilt_core_says_how_to_build_it() -> None:
+    from tactile_hil.errors import compiled
+
+    built = r"make \.venv/\.installed.*tactile_hil/nowhere/_core\.c"
+    with pytest.raises(ImportError, match=built), compiled("tactile_hil.nowhere._core"):
+        import tactile_hil.nowhere._core  # type: ignore[import-not-found]  # noqa: F401

@@ -46,16 +46,12 @@ from dataclasses import fields
 from operator import attrgetter
 
 from tactile_hil.config.aircraft import AircraftConfig
+from tactile_hil.errors import compiled
 from tactile_hil.model import EnvelopeStatus, FlightData, LimitStatus
 from tactile_hil.units import G_MPS2, KT_TO_MPS
 
-try:
+with compiled("tactile_hil.logic._envelope"):
     from tactile_hil.logic._envelope import Envelope as Envelope  # re-exported: its type
-except ImportError as exc:  # a checkout whose extension was never built, or is stale
-    raise ImportError(
-        "tactile_hil.logic._envelope is not built: run `make .venv/.installed` "
-        "(or `pip install -e .`) to compile tactile_hil/logic/_envelope.c"
-    ) from exc
 
 _PROXIMITY = attrgetter("proximity")
 

@@ -23,16 +23,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tactile_hil.errors import compiled
 from tactile_hil.model import PLAUSIBLE, AircraftState, FlightData
 from tactile_hil.units import G_MPS2
 
-try:
+with compiled("tactile_hil.logic._flightdata"):
     from tactile_hil.logic._flightdata import Core
-except ImportError as exc:  # a checkout whose extension was never built, or is stale
-    raise ImportError(
-        "tactile_hil.logic._flightdata is not built: run `make .venv/.installed` "
-        "(or `pip install -e .`) to compile tactile_hil/logic/_flightdata.c"
-    ) from exc
 
 MIN_GROUND_SPEED_MPS = 1.0  # below this the track (and so chi_dot) is undefined: 0 is shown
 TURN_RATE_TAU_S = 0.25  # low-pass of the differenced turn rate: X-Plane's 20-50 Hz jitter

@@ -24,17 +24,13 @@ from typing import Protocol
 
 import numpy as np
 
+from tactile_hil.errors import compiled
 from tactile_hil.tactor.control import AGE_MARGIN, ZERO_STATE, LawConstants, LawState, law_steps
 from tactile_hil.tactor.encoder import Encoder
 from tactile_hil.tactor.plant import STICK_BAND_RAD_S, TWO_PI, FloatArray, TactorPlant
 
-try:
+with compiled("tactile_hil.tactor._core"):
     from tactile_hil.tactor import _core
-except ImportError as exc:  # a checkout whose extension was never built, or is stale
-    raise ImportError(
-        "tactile_hil.tactor._core is not built: run `make .venv/.installed` "
-        "(or `pip install -e .`) to compile tactile_hil/tactor/_core.c"
-    ) from exc
 
 
 class BankCore(Protocol):

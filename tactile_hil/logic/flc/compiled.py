@@ -37,6 +37,7 @@ from typing import TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from tactile_hil.errors import compiled
 from tactile_hil.logic.flc.definition import (
     INPUT_FIELDS,
     OUTPUT_FIELDS,
@@ -51,13 +52,8 @@ from tactile_hil.logic.flc.definition import (
 from tactile_hil.logic.flc.geometry import Piece, overlap_subsets, term_polyline
 from tactile_hil.model import FlcInputs, FlcOutput
 
-try:
+with compiled("tactile_hil.logic.flc._core"):
     from tactile_hil.logic.flc import _core
-except ImportError as exc:  # a checkout whose extension was never built, or is stale
-    raise ImportError(
-        "tactile_hil.logic.flc._core is not built: run `make .venv/.installed` "
-        "(or `pip install -e .`) to compile tactile_hil/logic/flc/_core.c"
-    ) from exc
 
 T = TypeVar("T")
 

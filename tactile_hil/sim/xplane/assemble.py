@@ -24,17 +24,13 @@ import math
 from collections.abc import Callable, Sequence
 from typing import Protocol
 
+from tactile_hil.errors import compiled
 from tactile_hil.model import PLAUSIBLE, AircraftState
 from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, DrefValue, RrefReply
 from tactile_hil.sim.xplane.versions import STATE_FIELDS, VersionMap, conversions
 
-try:
+with compiled("tactile_hil.sim.xplane._assemble"):
     from tactile_hil.sim.xplane import _assemble
-except ImportError as exc:  # a checkout whose extension was never built, or is stale
-    raise ImportError(
-        "tactile_hil.sim.xplane._assemble is not built: run `make .venv/.installed` "
-        "(or `pip install -e .`) to compile tactile_hil/sim/xplane/_assemble.c"
-    ) from exc
 
 FIELD = {name: i for i, name in enumerate(STATE_FIELDS)}  # a core's fields are these indices
 Pairs = Sequence[tuple[int, float]]
