@@ -57,8 +57,10 @@ class Pacer:
     of burst (a virtual schedule, ``_budget_s``, that every period moves on by the gap). So
     a changed frame right after a repeat goes at once, where a plain gap since the last
     frame would hold it back up to a gap; only changes that follow each other faster than
-    the gap wait. A repeat rate of half the budget or less (50 Hz against a 10 ms gap)
-    always leaves that one frame of burst free.
+    the gap wait. A repeat rate of half the budget or less (50 Hz against a serial line's
+    10 ms) always leaves that one frame of burst free. Over XBee the 50 Hz repeats use the
+    whole budget (20 ms): a burst spent there comes back only as the repeats slip behind
+    the budget's schedule, so a second change soon after a first can wait up to a gap.
     """
 
     LEAD = 0.25  # of a period: how early a pass may send it, and how late the task does
