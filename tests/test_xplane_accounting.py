@@ -79,15 +79,11 @@ async def test_sent_equals_accepted_plus_every_counted_drop() -> None:
                 encode_rref_reply([(FIRST_FIELD_INDEX, 1e30)]),  # accepted, value rejected
             ):
                 to_daemon(send, pkt)
-            # A burst while the loop is busy: the kernel's queue overflows.
-            asyncio.get_running_loop().call_soon(time.sleep, 0.5)
-            await asyncio.sleep(0)
-
-            def burst() -> None:
-                for _ in range(BURST):
-                    to_daemon(send, ours)
-
-            await asyncio.to_thread(burst)
+            # A burst sent from the loop's own thread: nothing is read until it ends, so
+            # the kernel's queue overflows however fast the daemon reads. (A burst from
+            # another thread races the reader, and a lean reader can win it.)
+            for _ in range(BURST):
+                to_daemon(send, ours)
             # The count of drops comes with the next datagram queued after them (the
             # ancillary SO_RXQ_OVFL value): one more, once the queue has room again.
             await asyncio.sleep(0.6)
