@@ -7,11 +7,12 @@ that state lights reaching 90 % of its commanded speed.
 How:
 
 * This process runs the real :class:`~tactile_hil.daemon.Daemon` (real pipeline, real
-  TcuLink at ``command_rate_hz``) with :class:`StepSide`, a synthetic sim side that flies
-  level at 50 Hz and, every ``interval_s``, steps the flight-path angle between −4° and +4°
-  at a random instant between its ticks (a real source is not in phase with the link). The
-  vertical display then moves from tactor 6 (VBT6) to tactor 1 (VAT1) or back: the newly
-  lit tactor spins up from rest to 2π·112 Hz, while the side tactors keep their command.
+  TcuLink at ``command_rate_hz``, the recorder writing to a file) with :class:`StepSide`,
+  a synthetic sim side that flies level at 50 Hz and, every ``interval_s``, steps the
+  flight-path angle between −4° and +4° at a random instant between its ticks (a real
+  source is not in phase with the link). The vertical display then moves from tactor 6
+  (VBT6) to tactor 1 (VAT1) or back: the newly lit tactor spins up from rest to
+  2π·112 Hz, while the side tactors keep their command.
 * A child process (``python -m tactile_hil.bench.probe``, see there) runs the fake TCU's
   own parts (TcuDevice, DeviceRunner, PtyWire, XBeePair, the 16-motor TactorBank) on a pty,
   with a probe around the bank: per motor, the device ms at which its target went from off
@@ -245,6 +246,7 @@ async def measure(
 ) -> list[Sample]:
     """Run the daemon against the probe TCU for ``count`` steps; the matched samples."""
     from tactile_hil.daemon import Daemon
+    from tactile_hil.lifecycle import open_recorder
     from tactile_hil.logic.pipeline import build_pipeline
     from tactile_hil.settings import RunSettings
 
@@ -253,10 +255,11 @@ async def measure(
         proc = spawn_probe(xbee, events_path)
         device_priority(proc.pid)  # the TCU (and its radio) as hardware: see the method
         path = await asyncio.to_thread(fake_tcu_pty, proc, PROBE_START_TIMEOUT_S)
+        settings = RunSettings(command_rate_hz=command_rate_hz, live="off", record_dir=Path(tmp))
+        recorder = open_recorder(settings)  # it records, as `tactile-hil run` does
         try:
-            settings = RunSettings(command_rate_hz=command_rate_hz, live="off")
             sim = StepSide(count, interval_s)
-            daemon = Daemon(settings, build_pipeline(settings), sim)
+            daemon = Daemon(settings, build_pipeline(settings), sim, recorder)
             writes: list[tuple[float, bytes]] = []
             # As the daemon reaches --tcu fake-xbee (radio pacing), with every write stamped.
             reach = url_endpoint((XBEE_PREFIX if xbee else "") + path)
@@ -264,6 +267,7 @@ async def measure(
             link = ProbeLink(stamped, command_rate_hz=command_rate_hz)
             await daemon.run(link)
         finally:
+            recorder.close()
             await asyncio.to_thread(stop_child, proc, 10.0)
         events = [json.loads(line) for line in Path(events_path).read_text().splitlines()]
     return analyse(sim.steps, link.submits, writes, events)

@@ -1,9 +1,10 @@
 """Whole-system figures: the daemon fed by the fake X-Plane at 100 Hz, over real UDP.
 
 - ``xplane_to_frame_*_us``: in one process, the real Daemon (XPlaneFlight, pipeline, tick
-  cap, TcuLink to the fake TCU process on a pty) receives RREF datagrams from the fake
-  X-Plane process at 100 packets/s; each is taken through the logic in one pass in the
-  datagram's callback and its frame handed to the link. Latency = wall clock at the end of
+  cap, TcuLink to the fake TCU process on a pty, and the recorder writing every tick and
+  telemetry sample to its file) receives RREF datagrams from the fake X-Plane process at
+  100 packets/s; each is taken through the logic in one pass in the datagram's callback
+  and its frame handed to the link. Latency = wall clock at the end of
   the pass minus the kernel's receive stamp of the newest datagram on the socket
   (SIOCGSTAMP), so the wake-up of the event loop counts, and so does the tick cap's
   hold-back when a datagram came early.
@@ -149,10 +150,12 @@ def _start_fake_xplane(rate_hz: int) -> tuple[subprocess.Popen[str], int]:
     return proc, int(ready["port"])
 
 
-async def _latencies(port: int, n: int) -> list[float]:
-    """The real Daemon (X-Plane side, pipeline, TcuLink to the fake TCU on a pty): per pass,
-    the kernel's receipt of the newest datagram to the end of the pass."""
+async def _latencies(port: int, n: int, record_dir: Path) -> list[float]:
+    """The real Daemon (X-Plane side, pipeline, TcuLink to the fake TCU on a pty, and the
+    recorder, writing under ``record_dir``, as ``tactile-hil run`` has them): per pass, the
+    kernel's receipt of the newest datagram to the end of the pass."""
     from tactile_hil.daemon import Daemon
+    from tactile_hil.lifecycle import open_recorder
     from tactile_hil.logic.pipeline import build_pipeline
     from tactile_hil.settings import RunSettings
     from tactile_hil.sim.sides import XPlaneSide
@@ -161,7 +164,7 @@ async def _latencies(port: int, n: int) -> list[float]:
     from tactile_hil.tcu.specs import url_endpoint
 
     settings = RunSettings(source="xplane", xplane_host="127.0.0.1", xplane_port=port,
-                           xplane_rate_hz=RATE_HZ, live="off")  # fmt: skip
+                           xplane_rate_hz=RATE_HZ, live="off", record_dir=record_dir)  # fmt: skip
     sim = XPlaneSide(settings)
     out: list[float] = []
 
@@ -176,12 +179,14 @@ async def _latencies(port: int, n: int) -> list[float]:
                 self.request_stop("enough samples")
 
     tcu = spawn_fake_tcu()
+    recorder = open_recorder(settings)
     try:
-        daemon = StampedDaemon(settings, build_pipeline(settings), sim)
+        daemon = StampedDaemon(settings, build_pipeline(settings), sim, recorder)
         link = TcuLink(url_endpoint(fake_tcu_pty(tcu)), on_telemetry=daemon.on_telemetry)
         gc.freeze()  # as `tactile-hil run` does once it flies (lifecycle.py)
         await asyncio.wait_for(daemon.run(link), timeout=n / RATE_HZ * 3 + 30)
     finally:
+        recorder.close()
         stop_child(tcu)
     return out[RATE_HZ:]  # the first second: subscription set-up and warm-up
 
@@ -265,7 +270,8 @@ def bench_figures(
 ) -> dict[str, Any]:
     fake, port = _start_fake_xplane(RATE_HZ)
     try:
-        lat_us = np.array(asyncio.run(_latencies(port, latency_samples))) * 1e6
+        with tempfile.TemporaryDirectory() as tmp:
+            lat_us = np.array(asyncio.run(_latencies(port, latency_samples, Path(tmp)))) * 1e6
         floor_us = np.array(_floor_beside_a_tcu(port, latency_samples)) * 1e6
         load = _daemon_load(port, cpu_window_s)
     finally:
