@@ -28,11 +28,20 @@ from selenium.webdriver.remote.webdriver import WebDriver
 
 from tactile_hil.record.reader import RunReader
 from tactile_hil.web.browser import active_set, headless_chromium, read_url, torso, wait_for
+from tactile_hil.web.server import WebConfig
 
 TOKEN = "browser-test-token-0123456789"
 ARTIFACTS = Path(__file__).resolve().parents[1] / "build" / "test-artifacts"
 MATCH_WINDOW_S = 0.2
 SILENT = 3  # browsers that stop reading
+# The first seconds of the flight are left out of the comparison with and without the
+# silent browsers: chromium and the page tests start beside them, and on a machine loaded
+# beyond its cores that start-up alone lapses the display (with a CPU hog on one core: tick
+# gaps of 108-164 ms and 3 lapses, all 2-5 s after arming). The silent browsers hang on
+# for about 40 s; their sends get stuck only once the kernel's send buffer is full.
+SETTLE_S = 10.0
+# A send stuck this long closes its client (the daemon runs with the default).
+STALL_S = WebConfig("127.0.0.1", 0).stall_s
 # Of the page's samples, this many may miss MATCH_WINDOW_S: at load averages of 20-37 on
 # the 2-core test machine up to 7 % did in the runs inspected (the device behind the page).
 LATE_FRACTION = 0.10
@@ -297,14 +306,19 @@ def test_a_browser_that_stops_reading_does_not_change_the_tick_timing(
     end = time.monotonic()
     armed = next(t for t, e in flight.log.lines if e["event"] == "armed")
     lost = [t for t, e in flight.log.lines if e["event"] == "display_lost" and t > armed]
-    # While they hung on (A) the display lapsed no more often than after they were gone
-    # (B): on a quiet machine both are 0; a machine loaded beyond its cores lapses without
-    # any browser (the fake TCU starves), so B is the measure of that, give or take the one
-    # lapse such a machine can add by chance.
-    start = max(silent, armed)
+    # While they hung on (A, after the flight's start-up: SETTLE_S) the display lapsed no
+    # more often than after they were gone (B): on a quiet machine both are 0; a machine
+    # loaded beyond its cores lapses without any browser (the fake TCU starves), so B is the
+    # measure of that, give or take the one lapse such a machine can add by chance.
+    start = max(silent, armed) + SETTLE_S
+    assert closed - start > STALL_S, ("A must hold a stuck send", closed - start)
     with_them = sum(start <= t < closed for t in lost)
     rate_without = sum(t >= closed for t in lost) / (end - closed)
-    assert with_them <= 2 * rate_without * (closed - start) + 1, (with_them, rate_without)
+    assert with_them <= 2 * rate_without * (closed - start) + 1, (
+        with_them,
+        rate_without,
+        closed - start,
+    )
     # And the daemon's ticks (its recording, wall clock) never waited on them: a send awaited
     # in the loop would hold it for the 5 s stall limit; a loaded machine delays ticks by
     # well under a second, with or without browsers.
