@@ -4,10 +4,10 @@
   cap, TcuLink to the fake TCU process on a pty, and the recorder writing every tick and
   telemetry sample to its file) receives RREF datagrams from the fake X-Plane process at
   100 packets/s; each is taken through the logic in one pass in the datagram's callback
-  and its frame handed to the link. Latency = wall clock at the end of
-  the pass minus the kernel's receive stamp of the newest datagram on the socket
-  (SIOCGSTAMP), so the wake-up of the event loop counts, and so does the tick cap's
-  hold-back when a datagram came early.
+  and its frame handed to the link. Latency = wall clock at the end of the pass minus the
+  kernel's receive stamp of the newest datagram on the socket (SIOCGSTAMP), so the wake-up
+  of the event loop counts, and so does the tick cap's hold-back when a datagram came
+  early.
 - ``xplane_floor_*_us``: the physical floor of this machine, measured the same way in the
   same run over the same stream (the same subscriptions to the same fake X-Plane) and in the
   same company (a fake TCU process beside it, as beside the daemon): a bare asyncio datagram
