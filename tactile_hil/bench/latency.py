@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import dataclasses
 import json
 import math
@@ -251,24 +252,24 @@ async def measure(
     from tactile_hil.settings import RunSettings
 
     with tempfile.TemporaryDirectory() as tmp:
-        events_path = os.path.join(tmp, "events.jsonl")
-        proc = spawn_probe(xbee, events_path)
-        device_priority(proc.pid)  # the TCU (and its radio) as hardware: see the method
-        path = await asyncio.to_thread(fake_tcu_pty, proc, PROBE_START_TIMEOUT_S)
         settings = RunSettings(command_rate_hz=command_rate_hz, live="off", record_dir=Path(tmp))
-        recorder = open_recorder(settings)  # it records, as `tactile-hil run` does
-        try:
-            sim = StepSide(count, interval_s)
-            daemon = Daemon(settings, build_pipeline(settings), sim, recorder)
-            writes: list[tuple[float, bytes]] = []
-            # As the daemon reaches --tcu fake-xbee (radio pacing), with every write stamped.
-            reach = url_endpoint((XBEE_PREFIX if xbee else "") + path)
-            stamped = Endpoint(reach.url, _stamping(reach.connector, writes), reach.radio)
-            link = ProbeLink(stamped, command_rate_hz=command_rate_hz)
-            await daemon.run(link)
-        finally:
-            recorder.close()
-            await asyncio.to_thread(stop_child, proc, 10.0)
+        # The daemon records, as `tactile-hil run` does.
+        with contextlib.closing(open_recorder(settings)) as recorder:
+            events_path = os.path.join(tmp, "events.jsonl")
+            proc = spawn_probe(xbee, events_path)
+            try:
+                device_priority(proc.pid)  # the TCU (and its radio) as hardware: see the method
+                path = await asyncio.to_thread(fake_tcu_pty, proc, PROBE_START_TIMEOUT_S)
+                sim = StepSide(count, interval_s)
+                daemon = Daemon(settings, build_pipeline(settings), sim, recorder)
+                writes: list[tuple[float, bytes]] = []
+                # As the daemon reaches --tcu fake-xbee (radio pacing), every write stamped.
+                reach = url_endpoint((XBEE_PREFIX if xbee else "") + path)
+                stamped = Endpoint(reach.url, _stamping(reach.connector, writes), reach.radio)
+                link = ProbeLink(stamped, command_rate_hz=command_rate_hz)
+                await daemon.run(link)
+            finally:
+                await asyncio.to_thread(stop_child, proc, 10.0)
         events = [json.loads(line) for line in Path(events_path).read_text().splitlines()]
     return analyse(sim.steps, link.submits, writes, events)
 

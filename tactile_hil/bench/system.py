@@ -178,16 +178,15 @@ async def _latencies(port: int, n: int, record_dir: Path) -> list[float]:
             if len(out) >= n + RATE_HZ:
                 self.request_stop("enough samples")
 
-    tcu = spawn_fake_tcu()
-    recorder = open_recorder(settings)
-    try:
-        daemon = StampedDaemon(settings, build_pipeline(settings), sim, recorder)
-        link = TcuLink(url_endpoint(fake_tcu_pty(tcu)), on_telemetry=daemon.on_telemetry)
-        gc.freeze()  # as `tactile-hil run` does once it flies (lifecycle.py)
-        await asyncio.wait_for(daemon.run(link), timeout=n / RATE_HZ * 3 + 30)
-    finally:
-        recorder.close()
-        stop_child(tcu)
+    with contextlib.closing(open_recorder(settings)) as recorder:
+        tcu = spawn_fake_tcu()
+        try:
+            daemon = StampedDaemon(settings, build_pipeline(settings), sim, recorder)
+            link = TcuLink(url_endpoint(fake_tcu_pty(tcu)), on_telemetry=daemon.on_telemetry)
+            gc.freeze()  # as `tactile-hil run` does once it flies (lifecycle.py)
+            await asyncio.wait_for(daemon.run(link), timeout=n / RATE_HZ * 3 + 30)
+        finally:
+            stop_child(tcu)
     return out[RATE_HZ:]  # the first second: subscription set-up and warm-up
 
 
