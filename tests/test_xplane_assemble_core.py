@@ -5,6 +5,8 @@ packets and DREF+ rows: random indices (the map's, the version's, unknown ones, 
 in one reply), values inside, on and beyond the PLAUSIBLE bounds, NaN, +-inf, -0.0, -999
 DATA slots, unknown DATA groups and DREF names. After every packet both say the same:
 what was taken, every AircraftState field (float bytes), stamp_s in order, bad, rejected.
+The same holds for RREF replies read from their bytes (``read_rref``): any float32 bits,
+any subscribed set, wrong prologues, cut pairs, bytes past the size, too many pairs.
 """
 
 from __future__ import annotations
@@ -25,12 +27,15 @@ from tactile_hil.sim.xplane import _assemble
 from tactile_hil.sim.xplane.assemble import ReferenceCore, StateAssembler, compiled_core
 from tactile_hil.sim.xplane.codec import (
     DREF_LEN,
+    PROLOGUE_LEN,
+    RREF_MAX_PAIRS,
     DataPacket,
     DataRow,
     DecodeStats,
     DrefValue,
     RrefReply,
     decode_from_xplane,
+    encode_rref_reply,
 )
 from tactile_hil.sim.xplane.versions import STATE_FIELDS, VersionMap, load_version_map
 
@@ -125,6 +130,56 @@ def test_compiled_equals_reference_after_any_packets(
         assert apply(compiled, pkt, now) == apply(reference, pkt, now)
         assert compiled.rejected == reference.rejected
         assert fingerprint(compiled.state(now)) == fingerprint(reference.state(now))
+
+
+@st.composite
+def datagrams(draw: st.DrawFn, first: int, n_fields: int) -> tuple[bytes, int, frozenset[int]]:
+    """(datagram, size, subscribed): an RREF reply's bytes, often whole and often not."""
+    index = st.integers(first - 1, first + n_fields + 1) | st.sampled_from([1000, -7])
+    pairs = draw(st.lists(st.tuples(index, st.binary(min_size=4, max_size=4)), max_size=20))
+    prologue = draw(st.sampled_from([b"RREF,", b"RREF\0", b"RREFO", b"RREX,", b"DATA*"]))
+    body = b"".join(struct.pack("<i", i) + bits for i, bits in pairs)
+    datagram = prologue + body + draw(st.binary(max_size=9))  # bytes past the size
+    size = len(prologue) + len(body) - draw(st.sampled_from([0, 0, 0, 1, 4, 7]))
+    owned = range(first - 1, first + n_fields + 1)
+    subscribed = draw(st.frozensets(st.sampled_from(owned)) | st.just(frozenset(owned)))
+    return datagram, max(size, 0), subscribed
+
+
+@settings(max_examples=600, deadline=None)
+@given(st.data())
+def test_a_reply_read_from_its_bytes_is_taken_as_the_reference_takes_it(
+    data: st.DataObject,
+) -> None:
+    name, first = data.draw(st.sampled_from(sorted(MAPS))), data.draw(st.sampled_from([0, 1]))
+    compiled, reference = pair(name, first)
+    reads = data.draw(st.lists(datagrams(first, len(MAPS[name].fields)), max_size=8))
+    for at, (datagram, size, subscribed) in enumerate(reads):
+        now = 10.0 + at
+        took = compiled.read_rref(memoryview(datagram), size, subscribed, now)
+        assert took == reference.read_rref(datagram, size, subscribed, now)
+        assert took == -1 or took == (size - PROLOGUE_LEN) // 8
+        assert compiled.rejected == reference.rejected
+        assert fingerprint(compiled.state(now)) == fingerprint(reference.state(now))
+
+
+def test_a_reply_of_the_most_pairs_is_read_and_one_more_is_not() -> None:
+    compiled, _ = pair("xp12", 1)
+    subscribed = frozenset(range(1, 18))
+    most = encode_rref_reply([(1, 2.0)] * RREF_MAX_PAIRS)
+    assert compiled.read_rref(most, len(most), subscribed, 1.0) == RREF_MAX_PAIRS
+    more = encode_rref_reply([(1, 3.0)] * (RREF_MAX_PAIRS + 1))
+    assert compiled.read_rref(more, len(more), subscribed, 2.0) == -1
+    assert compiled.state(2.0).lat_deg == 2.0  # nothing of the long one was taken
+    with pytest.raises(ValueError, match="size 1470 outside the datagram's 1469 bytes"):
+        compiled.read_rref(most, 1 + len(most), subscribed, 3.0)
+    with pytest.raises(TypeError, match="subscribed set"):
+        compiled.read_rref(most, len(most), list(subscribed), 3.0)  # type: ignore[arg-type]
+
+
+def test_the_compiled_reader_knows_the_codec_s_layout() -> None:
+    assert _assemble.PROLOGUE_LEN == PROLOGUE_LEN and _assemble.MAX_PAIRS == RREF_MAX_PAIRS
+    assert len(encode_rref_reply([(1, 1.0)])) == PROLOGUE_LEN + _assemble.PAIR_LEN
 
 
 def test_recorded_packets_assemble_the_same() -> None:

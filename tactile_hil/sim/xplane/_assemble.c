@@ -17,6 +17,8 @@
  */
 #include "_slots.h"
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 enum { MAX_FIELDS = 64 };  /* AircraftState has 20 value fields */
 enum { ON_STACK = 256 };   /* pairs read without an allocation (X-Plane sends <= 183) */
@@ -126,6 +128,75 @@ static PyObject *Assembler_rref(Assembler *a, PyObject *const *args, Py_ssize_t 
 
 static PyObject *Assembler_take(Assembler *a, PyObject *const *args, Py_ssize_t nargs) {
     return apply(a, args, nargs, 0);
+}
+
+/* An RREF reply as it arrived, the common case taken without a Python object per pair: the
+ * prologue "RREF" and one byte, then little-endian (int32 index, float32 value) pairs, as
+ * codec.py's PROLOGUE_LEN, _PAIR and RREF_MAX_PAIRS say (the module exports its copies for
+ * tests/test_xplane_assemble_core.py to compare). Taken only if every index is one of this
+ * core's subscriptions and in `subscribed`; anything else is left whole to the codec and the
+ * intake, which count it (-1), so that nothing is taken or counted twice. */
+enum { PROLOGUE_LEN = 5, PAIR_LEN = 8, MAX_PAIRS = 183 };
+
+static long le_int32(const unsigned char *p) {
+    uint32_t u = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+    int32_t i;
+    memcpy(&i, &u, sizeof i);
+    return i;
+}
+
+static double le_float32(const unsigned char *p) {
+    uint32_t u = (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+    float f;
+    memcpy(&f, &u, sizeof f);
+    return (double)f; /* as struct's "<f" widens it */
+}
+
+/* How many of the pairs at p are this core's and subscribed: all n, or -1 (none taken);
+ * -2 with an error. */
+static Py_ssize_t owned_pairs(const Assembler *a, const unsigned char *p, Py_ssize_t n,
+                              PyObject *subscribed) {
+    for (Py_ssize_t k = 0; k < n; k++) {
+        long index = le_int32(p + k * PAIR_LEN);
+        if (index < a->first || index - a->first >= a->n_index) return -1;
+        PyObject *key = PyLong_FromLong(index);
+        int known = key == NULL ? -1 : PySet_Contains(subscribed, key);
+        Py_XDECREF(key);
+        if (known <= 0) return known < 0 ? -2 : -1;
+    }
+    return n;
+}
+
+static PyObject *Assembler_read_rref(Assembler *a, PyObject *const *args, Py_ssize_t nargs) {
+    if (nargs != 4 || !PyAnySet_Check(args[2])) {
+        PyErr_SetString(PyExc_TypeError, "need (datagram, size, subscribed set, now_s)");
+        return NULL;
+    }
+    if (!a->ready) {
+        PyErr_SetString(PyExc_RuntimeError, "Assembler was not initialised");
+        return NULL;
+    }
+    Py_ssize_t size = PyLong_AsSsize_t(args[1]);
+    if (size == -1 && PyErr_Occurred()) return NULL;
+    Py_buffer view;
+    if (PyObject_GetBuffer(args[0], &view, PyBUF_SIMPLE) < 0) return NULL;
+    Py_ssize_t n = -1;
+    if (size < 0 || size > view.len) {
+        PyErr_Format(PyExc_ValueError, "size %zd outside the datagram's %zd bytes", size,
+                     view.len);
+        n = -2;
+    } else if (size > PROLOGUE_LEN && (size - PROLOGUE_LEN) % PAIR_LEN == 0 &&
+               (size - PROLOGUE_LEN) / PAIR_LEN <= MAX_PAIRS && memcmp(view.buf, "RREF", 4) == 0) {
+        const unsigned char *pairs = (const unsigned char *)view.buf + PROLOGUE_LEN;
+        n = owned_pairs(a, pairs, (size - PROLOGUE_LEN) / PAIR_LEN, args[2]);
+        for (Py_ssize_t k = 0; k < n; k++) {
+            long s = le_int32(pairs + k * PAIR_LEN) - a->first;
+            store(a, a->index_field[s], le_float32(pairs + k * PAIR_LEN + 4) * a->index_scale[s],
+                  args[3]);
+        }
+    }
+    PyBuffer_Release(&view);
+    return n == -2 ? NULL : PyLong_FromSsize_t(n);
 }
 
 /* ------------------------------------------------------------------------ the state */
@@ -248,6 +319,9 @@ static PyMethodDef Assembler_methods[] = {
      "rref(pairs, now_s): take the (index, raw) pairs of subscribed indices; how many."},
     {"take", (PyCFunction)(void (*)(void))Assembler_take, METH_FASTCALL,
      "take(pairs, now_s): take the (field, value) pairs; how many."},
+    {"read_rref", (PyCFunction)(void (*)(void))Assembler_read_rref, METH_FASTCALL,
+     "read_rref(datagram, size, subscribed, now_s): take the RREF reply in datagram[:size] if "
+     "every index is a subscription and in subscribed: how many pairs; else -1, nothing taken."},
     {"state", (PyCFunction)Assembler_state, METH_O,
      "state(now_s): the AircraftState of the values taken so far."},
     {NULL, NULL, 0, NULL},
@@ -280,6 +354,12 @@ PyMODINIT_FUNC PyInit__assemble(void) {
     if (PyType_Ready(&AssemblerType) < 0) return NULL;
     PyObject *m = PyModule_Create(&module);
     if (m == NULL) return NULL;
+    if (PyModule_AddIntConstant(m, "PROLOGUE_LEN", PROLOGUE_LEN) < 0 ||
+        PyModule_AddIntConstant(m, "PAIR_LEN", PAIR_LEN) < 0 ||
+        PyModule_AddIntConstant(m, "MAX_PAIRS", MAX_PAIRS) < 0) {
+        Py_DECREF(m);
+        return NULL;
+    }
     Py_INCREF(&AssemblerType);
     if (PyModule_AddObject(m, "Assembler", (PyObject *)&AssemblerType) < 0) {
         Py_DECREF(&AssemblerType);

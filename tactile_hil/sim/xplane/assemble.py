@@ -26,7 +26,14 @@ from typing import Protocol
 
 from tactile_hil.errors import compiled
 from tactile_hil.model import PLAUSIBLE, AircraftState
-from tactile_hil.sim.xplane.codec import NOT_SENT, DataPacket, DrefValue, RrefReply
+from tactile_hil.sim.xplane.codec import (
+    NOT_SENT,
+    DataPacket,
+    DecodeStats,
+    DrefValue,
+    RrefReply,
+    decode_from_xplane,
+)
 from tactile_hil.sim.xplane.versions import STATE_FIELDS, VersionMap, conversions
 
 with compiled("tactile_hil.sim.xplane._assemble"):
@@ -46,6 +53,13 @@ class AssemblerCore(Protocol):
 
     def rref(self, pairs: Pairs, now_s: float) -> int:
         """Take the (RREF index, raw) pairs of the subscribed indices; how many."""
+
+    def read_rref(
+        self, datagram: bytes | memoryview, size: int, subscribed: frozenset[int], now_s: float
+    ) -> int:
+        """Take the RREF reply in ``datagram[:size]`` if every index in it is one of this
+        core's subscriptions and in ``subscribed``: how many pairs. Else -1, and nothing is
+        taken (the datagram is left to the codec and the intake, which count it)."""
 
     def take(self, pairs: Pairs, now_s: float) -> int:
         """Take the (field, value) pairs received at ``now_s``; how many."""
@@ -78,6 +92,16 @@ class ReferenceCore:
                 bad.add(name)
                 self.rejected += 1
         return len(pairs)
+
+    def read_rref(
+        self, datagram: bytes | memoryview, size: int, subscribed: frozenset[int], now_s: float
+    ) -> int:
+        reply = decode_from_xplane(bytes(memoryview(datagram)[:size]), DecodeStats())
+        if not isinstance(reply, RrefReply):
+            return -1
+        if not all(index in self._rref and index in subscribed for index, _ in reply.values):
+            return -1
+        return self.rref(reply.values, now_s)
 
     def rref(self, pairs: Pairs, now_s: float) -> int:
         rref = self._rref
@@ -159,6 +183,14 @@ class StateAssembler:
     def owns(self, index: int) -> bool:
         """True if RREF sender ``index`` is one of this assembler's subscriptions."""
         return index in self._owned
+
+    def read_rref(
+        self, datagram: bytes | memoryview, size: int, subscribed: frozenset[int], now_s: float
+    ) -> int:
+        """The RREF reply in ``datagram[:size]``, read straight from its bytes if every
+        index in it is one of this assembler's and in ``subscribed``: how many pairs it
+        took. Else -1, nothing taken: decode it and :meth:`apply_rref` what is owned."""
+        return self._core.read_rref(datagram, size, subscribed, now_s)
 
     def apply_rref(self, reply: RrefReply, now_s: float) -> int:
         """Take the pairs whose index this assembler owns; returns how many it took."""

@@ -66,9 +66,17 @@ class XPlaneFlight:
         # sim/version/xplane_internal_version >= 120000).
         self._version_subscription = (VERSION_INDEX, self.vmap.version_dataref, 1)
         self.link = XPlaneLink(
-            cfg, self._subscriptions, self._on_packet, clock, on_batch=self._on_batch
+            cfg,
+            self._subscriptions,
+            self._on_packet,
+            clock,
+            on_batch=self._on_batch,
+            direct=self._direct if cfg.mode == "rref" else None,
         )
         self._taken_s: float | None = None  # receive time of data not published yet
+        # The aircraft read has settled and nothing of it changed since: a reply without
+        # identity pairs has nothing for the reader (see _direct).
+        self._settled = self.reader is None
 
     @property
     def stats(self) -> XPlaneLinkStats:
@@ -110,6 +118,26 @@ class XPlaneFlight:
         self._major = major
         self.vmap = self._map(major)
         self._asm = StateAssembler(self.vmap, FIRST_FIELD_INDEX)
+
+    def _direct(
+        self, datagram: memoryview, size: int, subscribed: frozenset[int], now_s: float
+    ) -> int:
+        """The link's common case (XPlaneLink's ``direct``): a reply of state fields only,
+        taken by the assembler from its bytes; -1 (taken by :meth:`_on_packet`) whenever
+        there is more to do: a version to switch to, or an aircraft read still settling
+        (its settling time counts at every reply). A reply with the version's pair or the
+        identity's is never one the assembler takes whole."""
+        known = self.stats.xplane_version
+        if not self._settled or (
+            known is not None and not self._fixed and major_of(known) != self._major
+        ):
+            return -1
+        rejected = self._asm.rejected
+        taken = self._asm.read_rref(datagram, size, subscribed, now_s)
+        if taken > 0:
+            self.stats.rejected_values += self._asm.rejected - rejected
+            self._taken_s = now_s
+        return taken
 
     def _on_packet(self, pkt: FromXPlane, now_s: float) -> bool:
         known = self.stats.xplane_version  # the link sets it from the beacon
@@ -159,6 +187,7 @@ class XPlaneFlight:
         self.stats.rejected_values += reader.rejected - rejected
         seen = reader.settled(now_s)
         last = self.identity
+        self._settled = seen is not None
         if seen is not None and (
             last is None or (seen.icao, seen.acf_path) != (last.icao, last.acf_path)
         ):

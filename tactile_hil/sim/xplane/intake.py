@@ -131,6 +131,12 @@ class Intake:
         stats.accepted += 1
         return pkt
 
+    def admit_direct(self) -> None:
+        """The consumer took a datagram from the locked source straight from its bytes: a
+        decoded RREF reply of subscribed indices only (what :meth:`admit` accepts whole)."""
+        self.stats.codec.decoded += 1
+        self.stats.accepted += 1
+
     def _lock(self, sender: Address) -> None:
         if self.source is not None:
             self.stats.relearned += 1

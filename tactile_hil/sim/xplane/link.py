@@ -6,19 +6,14 @@ answers RREF to the request's source address. It binds 127.0.0.1 unless
 configured otherwise; a remote X-Plane must be named in ``host`` (discovery accepts only
 beacons sent from this machine). Which datagrams are X-Plane's (address and locked send
 port) and the count of every other one are :mod:`tactile_hil.sim.xplane.intake`'s job; the
-socket is read here with ``recvmsg`` on a non-blocking socket (``loop.add_reader``), since
-the kernel's overflow count (``SO_RXQ_OVFL``) comes as ancillary data that asyncio's
-datagram endpoints do not pass on.
+socket and the kernel's overflow count, :mod:`tactile_hil.sim.xplane.datasocket`'s.
 """
 
 from __future__ import annotations
 
 import asyncio
-import contextlib
 import math
 import socket
-import struct
-import sys
 import time
 from collections.abc import Callable, Sequence
 from typing import Annotated, Literal
@@ -29,6 +24,7 @@ from pydantic import Field, model_validator
 
 from tactile_hil.config.loader import StrictModel
 from tactile_hil.errors import TransportUnavailable
+from tactile_hil.sim.xplane import datasocket
 from tactile_hil.sim.xplane.codec import (
     Beacon,
     DataPacket,
@@ -53,14 +49,6 @@ RREF_BATCH = 100  # spec: at most ~148 requests at one go; batches of 100 ...
 RREF_BATCH_PAUSE_S = 0.1  # ... with 100 ms between batches
 NO_DATA_HINT_ROUNDS = 10  # subscription rounds without an answer before saying why
 READ_BUDGET_S = 0.004  # reading per readiness callback: a flood cannot hold the loop
-MAX_DATAGRAM = 65536  # any UDP payload fits, so none is cut short unseen
-# Linux socket(7): SO_RXQ_OVFL attaches the socket's drop count to each datagram, and
-# SO_MEMINFO reads it (index 8, SK_MEMINFO_DROPS) between datagrams. Python names neither.
-SO_RXQ_OVFL = 40
-SO_MEMINFO = 55
-_MEMINFO = struct.Struct("9I")
-_DROPS = struct.Struct("I")
-_ANCILLARY = socket.CMSG_SPACE(_DROPS.size)
 
 
 class XPlaneConfig(StrictModel):
@@ -106,6 +94,8 @@ async def _resolve(host: str, port: int) -> str:
 
 
 OnPacket = Callable[[FromXPlane, float], bool]
+# (datagram, size, subscribed indices, now_s) -> pairs taken, or -1: decode it (see XPlaneLink).
+Direct = Callable[[memoryview, int, frozenset[int], float], int]
 Subscription = tuple[int, str, int]  # RREF sender index, dataref, rate in Hz
 
 
@@ -119,6 +109,13 @@ class XPlaneLink:
     socket in which one did (once per datagram at X-Plane's pace, once per burst in a
     flood). ``on_found`` runs when X-Plane is found or changes address, ``on_close`` just
     before the socket closes (it may still send).
+
+    ``direct``, if given, is offered each datagram from the locked X-Plane first, as it
+    arrived: it takes an RREF reply of subscribed indices straight from the bytes and
+    returns how many pairs it took, or -1 to leave the datagram to the intake and
+    ``on_packet``. It is the daemon's common case in one compiled call: replayed after the
+    10 ms wait for it, decoding and admitting a reply in Python took 60-90 µs of the
+    200-300 µs from datagram to frame (docs/performance.md).
     """
 
     def __init__(
@@ -130,6 +127,7 @@ class XPlaneLink:
         on_found: Callable[[], None] | None = None,
         on_close: Callable[[], None] | None = None,
         on_batch: Callable[[], None] | None = None,
+        direct: Direct | None = None,
     ) -> None:
         self.cfg = cfg
         self.stats = XPlaneLinkStats()
@@ -140,9 +138,10 @@ class XPlaneLink:
         self._on_found = on_found
         self._on_close = on_close
         self._on_batch = on_batch
+        self._direct = direct
         self._clock = clock
         self._raw: socket.socket | None = None
-        self._buffer = bytearray(MAX_DATAGRAM)
+        self._buffer = bytearray(datasocket.MAX_DATAGRAM)
         self._resting: asyncio.TimerHandle | None = None  # reading paused in a flood
         self.target: tuple[str, int] | None = None  # (IP, port) of the X-Plane in use
         self._beacon_name: str | None = None
@@ -204,20 +203,9 @@ class XPlaneLink:
         if self._raw is not None:
             return
         cfg = self.cfg
-        raw = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
-        raw.setblocking(False)
-        try:
-            raw.bind((cfg.bind_host, cfg.bind_port))
-        except OSError as exc:
-            raw.close()
-            raise TransportUnavailable(
-                f"cannot bind UDP {cfg.bind_host}:{cfg.bind_port}: {exc.strerror or exc}"
-            ) from exc
-        raw.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, cfg.receive_buffer_bytes)
-        self.stats.receive_buffer_bytes = raw.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
-        if sys.platform == "linux":
-            raw.setsockopt(socket.SOL_SOCKET, SO_RXQ_OVFL, 1)
-        self._raw = raw
+        self._raw, self.stats.receive_buffer_bytes = datasocket.bind(
+            cfg.bind_host, cfg.bind_port, cfg.receive_buffer_bytes
+        )
         self._ready.set()
 
     def close(self) -> None:
@@ -229,10 +217,9 @@ class XPlaneLink:
     def kernel_drops(self) -> int:
         """The kernel's count of datagrams this socket dropped (its queue was full), read
         now: the ancillary count only arrives with the next datagram after a drop."""
-        if self._raw is not None and sys.platform == "linux":
-            with contextlib.suppress(OSError):
-                info = self._raw.getsockopt(socket.SOL_SOCKET, SO_MEMINFO, _MEMINFO.size)
-                self.stats.kernel_dropped = max(self.stats.kernel_dropped, _MEMINFO.unpack(info)[8])
+        dropped = None if self._raw is None else datasocket.kernel_drops(self._raw)
+        if dropped is not None:
+            self.stats.kernel_dropped = max(self.stats.kernel_dropped, dropped)
         return self.stats.kernel_dropped
 
     async def run(self) -> None:
@@ -272,17 +259,16 @@ class XPlaneLink:
         carried = drained = False
         while time.perf_counter() - started < READ_BUDGET_S:
             try:
-                size, ancillary, _, addr = raw.recvmsg_into([view], _ANCILLARY)
+                size, sender, dropped = datasocket.receive(raw, view)
             except (BlockingIOError, InterruptedError):
                 drained = True
                 break
             except OSError:  # an earlier send's ICMP error, surfaced on the socket
                 self.stats.send_errors += 1
                 continue
-            for level, kind, payload in ancillary:
-                if level == socket.SOL_SOCKET and kind == SO_RXQ_OVFL:
-                    self.stats.kernel_dropped = _DROPS.unpack_from(payload)[0]
-            carried |= self._datagram(bytes(view[:size]), addr)
+            if dropped is not None:
+                self.stats.kernel_dropped = dropped
+            carried |= self._datagram(view, size, sender)
         if carried and self._on_batch is not None:
             try:
                 self._on_batch()
@@ -298,20 +284,28 @@ class XPlaneLink:
         if self._raw is not None:
             asyncio.get_running_loop().add_reader(self._raw.fileno(), self._readable)
 
-    def _datagram(self, data: bytes, addr: tuple[str, int]) -> bool:
-        """Take one datagram; True if it carried data."""
-        relearn = self._silent and (self._asked_in_silence or self.cfg.mode == "data")
-        value = self.intake.admit(data, (addr[0], addr[1]), self._subscribed, relearn)
-        if value is None:
-            return False
-        now = self.now()
+    def _datagram(self, view: memoryview, size: int, sender: tuple[str, int]) -> bool:
+        """Take the datagram in ``view[:size]``; True if it carried data."""
         try:
-            carried = self._on_packet(value, now)
+            if self._direct is not None and sender == self.intake.source:
+                now = self.now()
+                taken = self._direct(view, size, self._subscribed, now)
+                if taken >= 0:
+                    self.intake.admit_direct()
+                    return self._carried(taken > 0, now)
+            relearn = self._silent and (self._asked_in_silence or self.cfg.mode == "data")
+            value = self.intake.admit(bytes(view[:size]), sender, self._subscribed, relearn)
+            if value is None:
+                return False
+            now = self.now()
+            return self._carried(self._on_packet(value, now), now)
         except Exception:  # a consumer's bug must not stop the read path
             log.exception("xplane_packet_handler_failed")
             return False
+
+    def _carried(self, carried: bool, now_s: float) -> bool:
         if carried:
-            self._last_data_s = now
+            self._last_data_s = now_s
             self._silent = self._asked_in_silence = False
         return carried
 
