@@ -11,10 +11,10 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import socket
-import time
 from collections.abc import AsyncIterator
 
 import pytest
+from waiting import until
 
 from tactile_hil.sim.xplane.codec import encode_data, encode_dref, encode_rref_reply
 from tactile_hil.sim.xplane.flight import FIRST_FIELD_INDEX, XPlaneFlight
@@ -36,14 +36,6 @@ async def xplane_sockets() -> AsyncIterator[tuple[socket.socket, socket.socket]]
     finally:
         listen.close()
         send.close()
-
-
-async def until(predicate: object, what: str) -> None:
-    deadline = time.monotonic() + WAIT_S
-    while not predicate():  # type: ignore[operator]
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out waiting for {what}")
-        await asyncio.sleep(0.01)
 
 
 async def test_sent_equals_accepted_plus_every_counted_drop() -> None:

@@ -17,7 +17,8 @@ import dataclasses
 import math
 import socket
 import struct
-import time
+
+from waiting import until
 
 from tactile_hil.model import AircraftState
 from tactile_hil.sim.xplane.codec import RREF_MAX_PAIRS, encode_rref_reply
@@ -67,14 +68,6 @@ def fingerprint(state: AircraftState) -> tuple[object, ...]:
     return tuple(out)
 
 
-async def until(predicate: object, what: str) -> None:
-    deadline = time.monotonic() + WAIT_S
-    while not predicate():  # type: ignore[operator]
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out waiting for {what}")
-        await asyncio.sleep(0.001)
-
-
 async def fly(direct: bool) -> tuple[list[tuple[object, ...]], list[tuple[int, Identity]], dict]:
     """Fly the script; (states published, (state count, aircraft) settled, counters)."""
     listen = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -106,11 +99,11 @@ async def fly(direct: bool) -> tuple[list[tuple[object, ...]], list[tuple[int, I
             now[0] = t
             send.sendto(pkt, daemon)
             sent += 1
-            await until(lambda n=sent: source.stats.sent == n, f"datagram {sent}")
+            await until(lambda n=sent: source.stats.sent == n, f"datagram {sent}", step_s=0.001)
             if sent == 40:
                 other.sendto(pkt, daemon)  # foreign: another port
                 sent += 1
-                await until(lambda n=sent: source.stats.sent == n, "the foreign one")
+                await until(lambda n=sent: source.stats.sent == n, "the foreign one", step_s=0.001)
     finally:
         task.cancel()
         with contextlib.suppress(asyncio.CancelledError):
