@@ -9,7 +9,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-from test_tcu_link_contract import ProcTcu, running, wait_until
+from test_tcu_link_contract import ProcTcu, running
+from waiting import until
 
 from tactile_hil.tcu.link import TcuLink
 from tactile_hil.tcu.specs import url_endpoint
@@ -22,10 +23,10 @@ async def test_stall_makes_link_stale_device_trips_then_rearmed(tmp_path: Path) 
     link = TcuLink(url_endpoint(tcu.url))
     try:
         async with running(link):
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
-            await wait_until(lambda: link.state is LinkState.STALE)
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.trip_count == 1)
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: link.state is LinkState.STALE)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.trip_count == 1)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
             # An RF fade with the port open is not a reconnect.
             assert link.stats.stale_events == 1 and link.stats.reconnects == 0
     finally:
@@ -42,9 +43,9 @@ async def test_drop_counts_gaps_but_link_keeps_working(tmp_path: Path) -> None:
     link = TcuLink(url_endpoint(tcu.url))
     try:
         async with running(link):
-            await wait_until(lambda: link.stats.decoder.seq_gaps >= 3)
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
-            await wait_until(lambda: link.stats.frames_acked >= 10)
+            await until(lambda: link.stats.decoder.seq_gaps >= 3)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: link.stats.frames_acked >= 10)
     finally:
         await tcu.kill()
     # Dropped host frames never reach the device: fewer cmd lines than commands sent.

@@ -9,17 +9,17 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import dataclasses
-import inspect
 import itertools
 import socket
 import subprocess
 import time
-from collections.abc import AsyncIterator, Callable, Iterator
+from collections.abc import AsyncIterator, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import pytest
+from waiting import until
 
 from tactile_hil.model import Cue, TactileFrame, TactorCommand
 from tactile_hil.tactor.bank import TactorBank
@@ -92,16 +92,6 @@ class Tap:
         return connect
 
 
-async def wait_until(cond: Callable[[], object], timeout_s: float = 5.0) -> None:
-    loop = asyncio.get_running_loop()
-    deadline = loop.time() + timeout_s
-    while not cond():
-        if loop.time() > deadline:
-            where = inspect.getsource(cond).strip()  # the condition, not a bare timeout
-            raise AssertionError(f"not met within {timeout_s} s (loop clock): {where}")
-        await asyncio.sleep(0.005)
-
-
 @dataclass
 class Daemon:
     """What the daemon would submit every 20 ms; None: its loop stalls, nothing is submitted."""
@@ -149,15 +139,15 @@ async def test_frames_acknowledged_and_telemetry_decoded(qemu: tuple[object, str
     tap = Tap()
     link = tapped_link(qemu[1], tap)
     async with running(link):
-        await wait_until(lambda: link.state is LinkState.UP)
-        await wait_until(lambda: armed(link))
-        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 650)  # type: ignore[union-attr]
-        await wait_until(lambda: link.stats.frames_acked >= 20)
+        await until(lambda: link.state is LinkState.UP)
+        await until(lambda: armed(link))
+        await until(lambda: min(link.latest_telemetry.speeds_rad_s) > 650)  # type: ignore[union-attr]
+        await until(lambda: link.stats.frames_acked >= 20)
         # Commands came back as ack_seq; one superseded before any TELEM reported it is never
         # acknowledged (the link then forgets it), which a loaded host makes more likely.
         # The acks keep up: within 3 seqs of the newest command once QEMU gets the CPU (a
         # starved one falls further behind for a while; one that stopped acking never does).
-        await wait_until(lambda: acks_keep_up(link))
+        await until(lambda: acks_keep_up(link))
         stats = link.stats
         assert stats.frames_acked >= stats.commands_sent // 2 and stats.ack_latency_s is not None
         flying = list(tap.telems)  # close() then waits for TELEMs after its all-off: coasting
@@ -180,16 +170,16 @@ async def test_watchdog_in_device_time(qemu: tuple[object, str]) -> None:
     tap = Tap()
     link = tapped_link(qemu[1], tap)
     async with running(link) as daemon:
-        await wait_until(lambda: armed(link) and min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
+        await until(lambda: armed(link) and min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
         daemon.frame = None  # the daemon's loop stalls: the link stops sending (it never
         # heartbeats on its own while armed without a fresh frame)
-        await wait_until(lambda: link.latest_telemetry.watchdog_tripped)  # type: ignore[union-attr]
+        await until(lambda: link.latest_telemetry.watchdog_tripped)  # type: ignore[union-attr]
         # A few latched TELEMs before frames flow again (the speeds' fall below needs two):
         # on a loaded host the re-arm could otherwise come within one telemetry period.
-        await wait_until(lambda: sum(m.state & p.STATE_TRIPPED > 0 for m in tap.telems) >= 3)
+        await until(lambda: sum(m.state & p.STATE_TRIPPED > 0 for m in tap.telems) >= 3)
         n_trip = len(tap.telems)
         daemon.frame = STEP
-        await wait_until(lambda: armed(link))  # re-armed with the new token
+        await until(lambda: armed(link))  # re-armed with the new token
         assert link.latest_telemetry is not None and link.latest_telemetry.trip_count == 1
     t = tap.telems[:n_trip]
     trip = next(i for i, m in enumerate(t) if m.state & p.STATE_TRIPPED)
@@ -271,8 +261,8 @@ async def test_host_reconnects_while_the_firmware_runs(qemu: tuple[object, str])
     tap = Tap()
     link = tapped_link(url, tap)
     async with running(link):
-        await wait_until(lambda: armed(link))
-        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
+        await until(lambda: armed(link))
+        await until(lambda: min(link.latest_telemetry.speeds_rad_s) > 600)  # type: ignore[union-attr]
     first = tap.telems[0]
     # Same boot: its clock went on, and it tripped 250 ms after the last frame it got, which
     # arrived after the TELEM before the first one counting it (a starved QEMU may have run
@@ -322,13 +312,13 @@ async def test_step_response_matches_the_python_fake(
     link = TcuLink(Endpoint(url, tap.connector(url)), params=params)
     async with running(link, Daemon(TactileFrame.all_off(0.0))) as daemon:
         # Step only once armed with PARAMS applied, so the TELEMs around it are 5 ms apart.
-        await wait_until(lambda: armed(link) and len(tap.telems) > 10)
-        await wait_until(lambda: tap.telems[-1].device_ms - tap.telems[-2].device_ms == TELEM_MS)
+        await until(lambda: armed(link) and len(tap.telems) > 10)
+        await until(lambda: tap.telems[-1].device_ms - tap.telems[-2].device_ms == TELEM_MS)
         start = len(tap.telems)
         daemon.frame = STEP
         # 350 ms of the device's time from the step it shows, not from when it was set: a
         # starved host or QEMU may apply it 100 ms of device time later.
-        await wait_until(lambda: shown_for_ms(tap.telems[start:]) >= 350)
+        await until(lambda: shown_for_ms(tap.telems[start:]) >= 350)
     # From the last TELEM received before the step was set, to 350 ms after the step: not
     # those close() waits for after its all-off.
     t = tap.telems[start - 1 :]
@@ -377,9 +367,9 @@ async def test_rhythm_keeps_its_phase_across_repeated_commands(qemu: tuple[objec
     link = TcuLink(Endpoint(qemu[1], tap.connector(qemu[1])), params=params)
     pulses = TactileFrame(0.0, (TactorCommand(150.0, 50, 150),) * 16, Cue.DISPLAY)
     async with running(link, Daemon(pulses)):
-        await wait_until(lambda: armed(link))
+        await until(lambda: armed(link))
         start = len(tap.telems)
-        await wait_until(lambda: len(one_arming(tap.telems[start:])) > 900 // TELEM_MS)
+        await until(lambda: len(one_arming(tap.telems[start:])) > 900 // TELEM_MS)
     t = one_arming(tap.telems[start:])
     on = np.array([m.drive_20mv[0] > 0 for m in t])
     ms = np.array([m.device_ms for m in t])

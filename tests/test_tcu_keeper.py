@@ -11,6 +11,7 @@ import sys
 from dataclasses import dataclass, field
 
 import pytest
+from waiting import until
 
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.tcu.keeper import ChildKeeper, wait_exit
@@ -38,12 +39,6 @@ class Proc:
 def sleeper(seconds: float = 30.0) -> Proc:
     code = f"import time; time.sleep({seconds})"
     return Proc(subprocess.Popen([sys.executable, "-c", code]))
-
-
-async def until(cond: object, timeout_s: float = 10.0) -> None:
-    async with asyncio.timeout(timeout_s):
-        while not cond():  # type: ignore[operator]
-            await asyncio.sleep(0.01)
 
 
 async def test_wait_exit_reports_the_signal_without_a_thread() -> None:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import inspect
 import io
 import json
 import signal
@@ -22,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from waiting import until
 
 from tactile_hil.fake_tcu.inprocess import InProcessTcu
 from tactile_hil.fake_tcu.runner import Faults
@@ -126,17 +126,6 @@ async def tcu(request: pytest.FixtureRequest, tmp_path: Path) -> AsyncIterator[T
     await dev.kill()
 
 
-async def wait_until(cond: Callable[[], object], timeout_s: float = 3.0) -> None:
-    loop = asyncio.get_running_loop()
-    deadline = loop.time() + timeout_s
-    while not cond():
-        if loop.time() > deadline:
-            # The cause, not a bare timeout: the line of the condition that never held.
-            where = inspect.getsource(cond).strip()
-            raise AssertionError(f"not met within {timeout_s} s (loop clock): {where}")
-        await asyncio.sleep(0.005)
-
-
 @contextlib.asynccontextmanager
 async def running(link: TcuLink, *, feed: bool = True) -> AsyncIterator[Callable[[bool], None]]:
     """Run ``link`` while a task submits FRAME every 20 ms (like the daemon); yields a
@@ -209,18 +198,18 @@ async def test_frames_acknowledged_and_telemetry_decoded(tcu: Tcu) -> None:
     await tcu.start()
     link = make_link(tcu)
     async with running(link):
-        await wait_until(lambda: link.state is LinkState.UP)
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await until(lambda: link.state is LinkState.UP)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         # The motors spin up to 2π·150 rad/s, reported in telemetry in rad/s.
-        await wait_until(lambda: min(link.latest_telemetry.speeds_rad_s) > 800)  # type: ignore[union-attr]
-        await wait_until(lambda: link.stats.frames_acked >= 5)
+        await until(lambda: min(link.latest_telemetry.speeds_rad_s) > 800)  # type: ignore[union-attr]
+        await until(lambda: link.stats.frames_acked >= 5)
         t = link.latest_telemetry
         assert t is not None and link.stats.last_cmd_seq is not None
         assert max(t.speeds_rad_s) < 1100 and 0 < min(t.drive_v) <= 5.0
         assert link.stats.ack_latency_s is not None
         assert link.stats.frames_acked <= link.stats.commands_sent
     # The device got the last bytes (a fake starved of CPU reads them late).
-    await wait_until(lambda: closed_cleanly(tcu.events()), timeout_s=10.0)
+    await until(lambda: closed_cleanly(tcu.events()), timeout_s=10.0)
     events = tcu.events()
     cmds = [e for e in events if e["event"] == "cmd"]
     # The ack is the command the device had applied when it sent that TELEM, on its clock
@@ -247,7 +236,7 @@ async def test_a_stream_of_frames_carries_the_command_period(every_s: float | No
     try:
         async with running(link, feed=False):
             link.submit(FRAME)
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
             start_s, before = loop.time(), link.stats
             while (now := loop.time()) < start_s + 2.0:
                 if every_s is not None:
@@ -270,15 +259,15 @@ async def test_watchdog_trips_on_silence_and_rearm_uses_new_token(tcu: Tcu) -> N
     await tcu.start()
     link = make_link(tcu)
     async with running(link) as feed:
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         assert link.latest_telemetry is not None
         silent_from_ms = link.latest_telemetry.device_ms
         feed(False)  # the loop computing frames stalls: the link goes silent
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.watchdog_tripped)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.watchdog_tripped)
         tripped = link.latest_telemetry
         assert tripped is not None and not tripped.armed
         feed(True)
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         assert link.stats.withheld_periods > 0
     events = tcu.events()
     lost, trip, off = trip_after(events, silent_from_ms)
@@ -311,10 +300,10 @@ async def test_a_stale_frame_is_withheld_within_its_max_age(tcu: Tcu) -> None:
     await tcu.start()
     link = make_link(tcu)
     async with running(link) as feed:
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         feed(False)
         link.submit(LAST)  # the last frame before the loop computing them stalls
-        await wait_until(lambda: _tripped_after(tcu.events(), LAST_HZ), timeout_s=10.0)
+        await until(lambda: _tripped_after(tcu.events(), LAST_HZ), timeout_s=10.0)
     events = tcu.events()
     copies = [e for e in events if e["event"] == "cmd" and e["freq_hz"] == [LAST_HZ] * 16]
     assert 0 < len(copies) <= MAX_COPIES, len(copies)
@@ -354,14 +343,14 @@ async def test_garbage_on_the_line_both_ways(tcu: Tcu) -> None:
 
     link = make_link(tcu, connector=noisy)
     async with running(link):
-        await wait_until(lambda: link.stats.decoder.crc_errors + link.stats.decoder.resyncs >= 5)
+        await until(lambda: link.stats.decoder.crc_errors + link.stats.decoder.resyncs >= 5)
         if isinstance(inner, XBeeConnector):
             # Garbage between API frames never reaches the TCU (the module resyncs on
             # 0x7E): commands keep being applied and acknowledged.
-            await wait_until(lambda: link.stats.frames_acked >= 20)
+            await until(lambda: link.stats.frames_acked >= 20)
             assert inner.stats.tx_frames >= 20 and inner.stats.rx_frames > 0
         else:
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.rx_errors >= 5)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.rx_errors >= 5)
         acked = link.latest_telemetry
         assert acked is not None and acked.armed and acked.rx_frames >= 10
         # Garbage before a frame costs nothing thanks to the leading delimiter.
@@ -378,15 +367,15 @@ async def test_device_killed_and_restarted(tcu: Tcu) -> None:
     await tcu.start()
     link = make_link(tcu)
     async with running(link):
-        await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+        await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
         await tcu.kill()
-        await wait_until(lambda: link.state is not LinkState.UP)
+        await until(lambda: link.state is not LinkState.UP)
         await asyncio.sleep(0.3)  # it stays gone for a while: the link retries meanwhile
         await tcu.start()
-        await wait_until(lambda: link.state is LinkState.UP, timeout_s=10.0)
+        await until(lambda: link.state is LinkState.UP, timeout_s=10.0)
         # A reset device: trip count 0 again, re-armed with it, parameters resent. Read from
         # the device's log: the link's latest telemetry may still be the old device's.
-        await wait_until(lambda: kinds(tcu.events()).count("armed") == 2, timeout_s=10.0)
+        await until(lambda: kinds(tcu.events()).count("armed") == 2, timeout_s=10.0)
         assert link.stats.reconnects >= 1
     events = tcu.events()
     arms = [e for e in events if e["event"] == "armed"]
@@ -403,11 +392,11 @@ async def test_port_vanishes_mid_flight_and_comes_back(mode: str, tmp_path: Path
     link = make_link(tcu)
     try:
         async with running(link):
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
-            await wait_until(lambda: link.stats.reconnects == 1, timeout_s=3.0)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: link.stats.reconnects == 1, timeout_s=3.0)
             # Same device, still running: it tripped while unplugged; re-armed with token 1.
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.trip_count == 1)
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.trip_count == 1)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed)
             assert link.state is LinkState.UP and link.stats.device_resets == 0
     finally:
         await tcu.kill()
@@ -456,7 +445,7 @@ async def test_unknown_protocol_version_is_never_armed() -> None:
 
     link = TcuLink(Endpoint("v2", connect))
     async with running(link):
-        await wait_until(lambda: link.stats.bad_version >= 5)
+        await until(lambda: link.stats.bad_version >= 5)
         assert link.state is LinkState.CONNECTING
         assert link.latest_telemetry is None
     assert link.stats.arms_sent == 1  # only close()'s disarm
@@ -478,7 +467,7 @@ async def test_cancelled_link_turns_outputs_off(tmp_path: Path) -> None:
         with contextlib.suppress(asyncio.CancelledError):
             await task
         assert task.cancelled() and link.state is LinkState.DOWN
-        await wait_until(lambda: closed_cleanly(tcu.events()), timeout_s=10.0)
+        await until(lambda: closed_cleanly(tcu.events()), timeout_s=10.0)
     finally:
         await tcu.kill()
     assert closed_cleanly(tcu.events())

@@ -7,7 +7,8 @@ import os
 import tty
 
 import pytest
-from test_tcu_link_contract import running, wait_until
+from test_tcu_link_contract import running
+from waiting import until
 
 from tactile_hil.errors import ConfigError
 from tactile_hil.settings import resolve_settings
@@ -55,7 +56,7 @@ async def test_fake_xbee_in_api_mode_1_arms_the_device() -> None:
         assert device.endpoint.url.endswith("?api=1") and device.endpoint.radio
         link = TcuLink(device.endpoint)
         async with running(link):
-            await wait_until(lambda: (t := link.latest_telemetry) is not None and t.armed, 10.0)
+            await until(lambda: (t := link.latest_telemetry) is not None and t.armed, 10.0)
             assert link.state is LinkState.UP
     finally:
         await device.stop()

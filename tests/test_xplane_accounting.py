@@ -59,7 +59,7 @@ async def test_sent_equals_accepted_plus_every_counted_drop() -> None:
                 sent += 1
 
             to_daemon(send, ours)  # locks X-Plane's send port
-            await until(lambda: source.stats.accepted == 1, "the first reply")
+            await until(lambda: source.stats.accepted == 1)
             with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as other:
                 to_daemon(other, ours)  # foreign: another port
             for pkt in (
@@ -80,7 +80,7 @@ async def test_sent_equals_accepted_plus_every_counted_drop() -> None:
             # ancillary SO_RXQ_OVFL value): one more, once the queue has room again.
             await asyncio.sleep(0.6)
             to_daemon(send, ours)
-            await until(lambda: source.stats.sent >= sent, "every datagram counted")
+            await until(lambda: source.stats.sent >= sent)
             await asyncio.sleep(0.2)  # nothing more arrives: the count is final
             ancillary = source.stats.kernel_dropped
             assert source.link.kernel_drops() == ancillary  # the socket's own count agrees

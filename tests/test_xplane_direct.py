@@ -88,7 +88,7 @@ async def fly(direct: bool) -> tuple[list[tuple[object, ...]], list[tuple[int, I
     task = asyncio.create_task(source.run(lambda state: states.append(fingerprint(state))))
     try:
         await asyncio.to_thread(listen.recvfrom, 2048)  # our subscriptions are going out
-        await until(lambda: source.stats.subscribe_rounds == 1, "the subscriptions")
+        await until(lambda: source.stats.subscribe_rounds == 1)
         assert source.reader is not None
         wanted = identity_values(DEFAULT_IDENTITY)
         identity = [(i, wanted[d]) for i, d in source.reader.subscriptions() if d in wanted]
@@ -99,11 +99,15 @@ async def fly(direct: bool) -> tuple[list[tuple[object, ...]], list[tuple[int, I
             now[0] = t
             send.sendto(pkt, daemon)
             sent += 1
-            await until(lambda n=sent: source.stats.sent == n, f"datagram {sent}", step_s=0.001)
+            await until(
+                lambda n=sent: source.stats.sent == n, what=f"datagram {sent}", step_s=0.001
+            )
             if sent == 40:
                 other.sendto(pkt, daemon)  # foreign: another port
                 sent += 1
-                await until(lambda n=sent: source.stats.sent == n, "the foreign one", step_s=0.001)
+                await until(
+                    lambda n=sent: source.stats.sent == n, what="the foreign one", step_s=0.001
+                )
     finally:
         task.cancel()
         with contextlib.suppress(asyncio.CancelledError):

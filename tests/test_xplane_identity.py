@@ -13,7 +13,8 @@ import random
 import struct
 
 import pytest
-from test_xplane_loopback import StartFake, running, start_fake, wait_until
+from test_xplane_loopback import StartFake, running, start_fake
+from waiting import until
 
 from tactile_hil.sim.xplane.codec import DecodeStats, RrefReply, decode_from_xplane
 from tactile_hil.sim.xplane.flight import XPlaneFlight
@@ -168,7 +169,7 @@ async def test_the_fake_xplane_serves_the_identity_and_changes_aircraft(
     seen: list[Identity] = []
     source.on_aircraft = seen.append
     async with running(source.run(lambda _: None)):
-        await wait_until(lambda: len(seen) >= 2)
+        await until(lambda: len(seen) >= 2)
     first, second = seen[:2]
     assert (first.icao, first.acf_path) == ("C172", PATH)
     assert first.limits.vne_kt == 158.0

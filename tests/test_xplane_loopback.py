@@ -12,6 +12,7 @@ from collections.abc import AsyncIterator, Awaitable, Callable
 from pathlib import Path
 
 import pytest
+from waiting import until
 
 from tactile_hil.model import AircraftState, Quality
 from tactile_hil.sim.xplane.codec import encode_dref, encode_rref_reply
@@ -88,12 +89,6 @@ async def start_fake(tmp_path: Path) -> AsyncIterator[StartFake]:
         await fake.stop()
 
 
-async def wait_until(predicate: Callable[[], bool]) -> None:
-    async with asyncio.timeout(WAIT_S):
-        while not predicate():
-            await asyncio.sleep(0.02)
-
-
 @contextlib.asynccontextmanager
 async def running(coro: Awaitable[None]) -> AsyncIterator[None]:
     task = asyncio.ensure_future(coro)
@@ -124,7 +119,7 @@ async def test_rref_mode_xp12_with_a_dropped_dataref(start_fake: StartFake) -> N
     states: list[AircraftState] = []
     source = XPlaneFlight(XPlaneConfig(host="127.0.0.1", port=fake.port), clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 20)
+        await until(lambda: len(states) >= 20)
         s = states[-1]
         now = loop.time()
     assert_sane_c172_cruise(s)
@@ -151,14 +146,14 @@ async def test_data_mode_xp11(start_fake: StartFake) -> None:
     )
     source = XPlaneFlight(cfg, clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 5)
+        await until(lambda: len(states) >= 5)
         s = states[-1]
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as other:
             # A "Dataref Read/Write" row (DREF+, as in capture C) is read in DATA mode too,
             # from X-Plane's send port only: a row from any other port is foreign.
             other.sendto(encode_dref(f"{y_agl}[0]", 456.0, marker=b"+"), ("127.0.0.1", data_port))
             other.sendto(encode_dref(y_agl, 123.0), ("127.0.0.1", fake.port))  # set it
-            await wait_until(lambda: any(st.alt_agl_m == 123.0 for st in states))
+            await until(lambda: any(st.alt_agl_m == 123.0 for st in states))
     assert source.stats.foreign == 1 and not any(st.alt_agl_m == 456.0 for st in states)
     assert source.stats.source == f"127.0.0.1:{fake.send_port}" != source.stats.xplane
     assert_sane_c172_cruise(s)  # altitude arrived in feet, speeds in knots
@@ -174,7 +169,7 @@ async def test_discovery_by_beacon_picks_the_xp11_map(start_fake: StartFake) -> 
     states: list[AircraftState] = []
     source = XPlaneFlight(XPlaneConfig(host=None, beacon_port=beacon_port), clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 5)
+        await until(lambda: len(states) >= 5)
     assert source.stats.xplane == f"127.0.0.1:{fake.port}"
     assert source.stats.beacons >= 1 and source.stats.xplane_version == 115501
     assert source.vmap.xplane_major == 11
@@ -189,13 +184,13 @@ async def test_restart_mid_flight_resumes_by_itself(start_fake: StartFake) -> No
     cfg = XPlaneConfig(host="127.0.0.1", port=port, version="12", silence_s=0.3)
     source = XPlaneFlight(cfg, clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 10)
+        await until(lambda: len(states) >= 10)
         await first.stop(kill=True)  # no unsubscribe, no goodbye
         await asyncio.sleep(0.5)
         down_at = loop.time()
         rounds = source.stats.subscribe_rounds
         await start_fake("--version", "12", port=port)
-        await wait_until(lambda: states[-1].t_s > down_at)
+        await until(lambda: states[-1].t_s > down_at)
     assert source.stats.silences >= 1 and source.stats.subscribe_rounds > rounds
     assert_sane_c172_cruise(states[-1])
 
@@ -206,17 +201,17 @@ async def test_silent_stream_goes_old_then_recovers(start_fake: StartFake) -> No
     states: list[AircraftState] = []
     source = XPlaneFlight(XPlaneConfig(host="127.0.0.1", port=fake.port), clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 5)
+        await until(lambda: len(states) >= 5)
         assert all(states[-1].quality(n, loop.time(), TTL_S) is Quality.FRESH for n in CORE)
         # Wait for the gap, then look 0.5 s further: every field of the newest state is OLD.
-        await wait_until(lambda: loop.time() - states[-1].t_s > 0.25)  # 12 missed packets
+        await until(lambda: loop.time() - states[-1].t_s > 0.25)  # 12 missed packets
         stalled_from = states[-1].t_s
         await asyncio.sleep(0.5)
         latest = states[-1]
         now = loop.time()
         assert latest.t_s == stalled_from  # nothing published from stale data
         assert all(latest.quality(n, now, TTL_S) is Quality.OLD for n in CORE)
-        await wait_until(lambda: states[-1].t_s > stalled_from + 0.5)
+        await until(lambda: states[-1].t_s > stalled_from + 0.5)
         assert all(states[-1].quality(n, loop.time(), TTL_S) is Quality.FRESH for n in CORE)
     assert source.stats.silences >= 1
 
@@ -230,7 +225,7 @@ async def test_foreign_packets_are_dropped_and_subscriptions_refreshed(
     cfg = XPlaneConfig(host="127.0.0.1", port=fake.port, resubscribe_s=0.2)
     source = XPlaneFlight(cfg, clock=loop.time)
     async with running(source.run(states.append)):
-        await wait_until(lambda: len(states) >= 3)
+        await until(lambda: len(states) >= 3)
         local = source.link.local_address
         assert local is not None
         lat_index = 1  # the first state field of the map: latitude
@@ -238,9 +233,9 @@ async def test_foreign_packets_are_dropped_and_subscriptions_refreshed(
             rogue.bind(("127.0.0.2", 0))  # still this machine, but not the X-Plane in use
             for _ in range(5):
                 rogue.sendto(encode_rref_reply([(lat_index, 0.0)]), local)
-        await wait_until(lambda: source.stats.foreign >= 5)
+        await until(lambda: source.stats.foreign >= 5)
         # Subscriptions are sent again every resubscribe_s even while data flows.
-        await wait_until(lambda: source.stats.subscribe_rounds >= 3)
+        await until(lambda: source.stats.subscribe_rounds >= 3)
     assert all(s.lat_deg == pytest.approx(47.0, abs=0.05) for s in states)
     assert source.stats.silences == 0
     lat_requests = [r for r in fake.entries("RREF") if r["index"] == 1 and r["freq_hz"] == 50]
@@ -260,15 +255,15 @@ async def test_visual_pushes_vehx_with_the_override_and_reads_the_stick(
     )  # fmt: skip
     async with running(visual.run()):
         visual.push(pushed)
-        await wait_until(lambda: len(fake.entries("VEHX")) >= 10)
-        await wait_until(lambda: visual.latest_pilot_input is not None)
+        await until(lambda: len(fake.entries("VEHX")) >= 10)
+        await until(lambda: visual.latest_pilot_input is not None)
         scripted = visual.latest_pilot_input
         assert scripted is not None and scripted.throttle == pytest.approx(0.74, abs=0.1)
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as cockpit:
             cockpit.sendto(
                 encode_dref("sim/joystick/yoke_pitch_ratio", 0.25), ("127.0.0.1", fake.port)
             )
-        await wait_until(lambda: getattr(visual.latest_pilot_input, "elevator", 0) == 0.25)
+        await until(lambda: getattr(visual.latest_pilot_input, "elevator", 0) == 0.25)
     await asyncio.sleep(0.2)
     vehx = fake.entries("VEHX")
     drefs = [r for r in fake.entries("DREF") if "override" in str(r["dataref"])]

@@ -17,8 +17,8 @@ from test_xplane_loopback import (
     free_udp_port,
     running,
     start_fake,
-    wait_until,
 )
+from waiting import until
 
 from tactile_hil.errors import TransportUnavailable
 from tactile_hil.model import AircraftState
@@ -112,9 +112,9 @@ async def test_jsbsim_xplane_side_flies_with_the_cockpit_controls(start_fake: St
             cockpit.sendto(encode_dref(dataref, value), ("127.0.0.1", fake.port))
         async with running(side.run(states.append)):
             flight = side.jsbsim.flight
-            await wait_until(lambda: flight.controls.throttle == 0.0)
+            await until(lambda: flight.controls.throttle == 0.0)
             assert flight.controls.elevator == -0.125
-            await wait_until(lambda: len(fake.entries("VEHX")) >= 5)
+            await until(lambda: len(fake.entries("VEHX")) >= 5)
     assert len(states) > 0
     last = fake.entries("VEHX")[-1]
     assert last["override"] == 1.0
@@ -140,7 +140,7 @@ async def test_fake_counts_what_it_cannot_decode(start_fake: StartFake) -> None:
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         for pkt in (b"JUNK\0", b"RREF\0short", b"CMND\0sim/operation/pause_toggle"):
             s.sendto(pkt, ("127.0.0.1", fake.port))
-    await wait_until(lambda: len(fake.entries("CMND")) == 1)
+    await until(lambda: len(fake.entries("CMND")) == 1)
     await asyncio.sleep(0.05)
     await fake.stop()
     assert fake.proc.stdout is not None
