@@ -114,8 +114,8 @@ class XPlaneLink:
     arrived: it takes an RREF reply of subscribed indices straight from the bytes and
     returns how many pairs it took, or -1 to leave the datagram to the intake and
     ``on_packet``. It is the daemon's common case in one compiled call: replayed after the
-    10 ms wait for it, decoding and admitting a reply in Python took 60-90 µs of the
-    200-300 µs from datagram to frame (docs/performance.md).
+    10 ms wait for it, admitting a reply in Python (its decode inside) took 89-100 µs of
+    the 315-350 µs from datagram to frame (docs/performance.md).
     """
 
     def __init__(
@@ -286,9 +286,9 @@ class XPlaneLink:
 
     def _datagram(self, view: memoryview, size: int, sender: tuple[str, int]) -> bool:
         """Take the datagram in ``view[:size]``; True if it carried data."""
+        now = self.now()
         try:
             if self._direct is not None and sender == self.intake.source:
-                now = self.now()
                 taken = self._direct(view, size, self._subscribed, now)
                 if taken >= 0:
                     self.intake.admit_direct()
@@ -297,7 +297,6 @@ class XPlaneLink:
             value = self.intake.admit(bytes(view[:size]), sender, self._subscribed, relearn)
             if value is None:
                 return False
-            now = self.now()
             return self._carried(self._on_packet(value, now), now)
         except Exception:  # a consumer's bug must not stop the read path
             log.exception("xplane_packet_handler_failed")
